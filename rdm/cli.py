@@ -1,0 +1,85 @@
+"""Command line: rdm check | generate | report | demo | simulate.
+
+User errors (bad description, bad task file) print one line `rdm: <file>: <field>: <problem>` and
+exit with status 2; nothing is written.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .errors import RdmInputError
+
+
+def _cmd_check(a):
+    from .model import load_model, summary
+    print(summary(load_model(a.robot)))
+
+
+def _cmd_generate(a):
+    from .generate import generate, read_manifest
+    from .model import load_model
+    model = load_model(a.robot)
+    out = Path(a.out) if a.out else _default_out(a.robot)
+    d = generate(model, backend=a.backend, out=out, quiet=a.quiet, source=a.robot)
+    m = read_manifest(d)
+    print(f"rdm: {model.name}: {len(m['functions'])} functions in {out / model.name} "
+          f"({m['backend']}, key {m['build_key']})")
+
+
+def _cmd_report(a):
+    from .report import report
+    print(report(a.robot, backend=a.backend, out=a.out))
+
+
+def _cmd_demo(a):
+    from .demo import demo
+    demo(a.robot, backend=a.backend, out=a.out)
+
+
+def _cmd_simulate(a):
+    from runtime.scenarios import run_scenario
+    run_scenario(a.name, out=a.out, robot=a.robot)
+
+
+def _default_out(robot):
+    from .loader import _default_out as d
+    return d(robot)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="rdm", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("check", help="validate a robot description and print a summary")
+    c.add_argument("robot")
+    c.set_defaults(func=_cmd_check)
+    for name, func, hlp in (("generate", _cmd_generate, "derive, emit and compile the C kernels"),
+                            ("report", _cmd_report, "op counts of every function against Table A-2 (Markdown)"),
+                            ("demo", _cmd_demo, "run the default demonstration")):
+        g = sub.add_parser(name, help=hlp)
+        g.add_argument("robot", nargs="?" if name != "generate" else None, default="robots/rediestro.yaml")
+        g.add_argument("--backend", choices=("casadi", "sympy"), default="casadi")
+        g.add_argument("--out", default=None, help="output directory (default: generated/)")
+        if name == "generate":
+            g.add_argument("--quiet", action="store_true")
+        g.set_defaults(func=func)
+    s = sub.add_parser("simulate", help="run a controller/simulator scenario (runs/NAME/ by default)")
+    s.add_argument("name")
+    s.add_argument("--out", default=None)
+    s.add_argument("--robot", default="robots/rediestro.yaml")
+    s.set_defaults(func=_cmd_simulate)
+    a = p.parse_args(argv)
+    try:
+        a.func(a)
+    except RdmInputError as e:
+        print(f"rdm: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("rdm: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,88 @@
+"""The robot as the derivations see it: a chain of modified-DH joints, link parameters about the
+joint frame origins, and the tool transform.
+
+Standard DH is folded into this form here, once: the standard transform
+Rz(theta) Tz(d) Tx(a) Rx(alpha) of row i is split after the joint motion, so the constant
+Tx(a_i) Rx(alpha_i) moves in front of joint i+1 (it *is* the modified-DH twist/length of the next row)
+and the last one into the tool; each link's inertial data is re-expressed in the frame whose z is its
+own joint axis. Both conventions therefore share every derivation below.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model import RobotModel
+
+
+@dataclass(frozen=True)
+class Joint:
+    alpha: float          # twist alpha_{i-1}
+    a: float              # length a_{i-1}
+    d: float              # offset d_i (constant part for a prismatic joint)
+    theta: float          # angle offset theta_i (constant part for a revolute joint)
+    revolute: bool
+    mass: float
+    ms: tuple             # first moment m*c about the frame origin, frame axes (Khalil's MS)
+    j: tuple              # 3x3 inertia about the frame origin (Khalil's J)
+    armature: float       # rotor inertia at the output shaft (adds to M_ii)
+    ca: float             # cos(alpha), sin(alpha), with exact 0/+-1 for right angles
+    sa: float
+
+
+@dataclass(frozen=True)
+class Chain:
+    name: str
+    joints: tuple
+    gravity: tuple
+    tool_p: tuple         # tool position in the last joint frame
+    tool_R: tuple         # tool rotation in the last joint frame
+
+    @property
+    def n(self) -> int:
+        return len(self.joints)
+
+
+def _clean(x: float) -> float:
+    """Snap round-off of right-angle trigonometry to the exact value, so zero terms vanish."""
+    for v in (0.0, 1.0, -1.0):
+        if abs(x - v) < 1e-15:
+            return v
+    return x
+
+
+def _rx(alpha):
+    c, s = _clean(math.cos(alpha)), _clean(math.sin(alpha))
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]], float)
+
+
+def chain(model: RobotModel) -> Chain:
+    joints = []
+    alpha_prev, a_prev = 0.0, 0.0
+    for i, l in enumerate(model.links):
+        com = np.array(l.com, float)
+        inertia = np.array(l.inertia, float)
+        if model.convention == "standard":
+            # frame {i}(std) = joint frame * Tx(a_i) Rx(alpha_i): move CoM and tensor into the joint frame
+            R = _rx(l.alpha)
+            com = R @ com + np.array([l.a, 0.0, 0.0])
+            inertia = R @ inertia @ R.T
+            alpha, a = alpha_prev, a_prev
+            alpha_prev, a_prev = l.alpha, l.a
+        else:
+            alpha, a = l.alpha, l.a
+        ms = l.mass * com
+        j = inertia + l.mass * (com @ com * np.eye(3) - np.outer(com, com))   # parallel axis
+        joints.append(Joint(alpha, a, l.d, l.theta, l.revolute, l.mass, tuple(map(float, ms)),
+                            tuple(tuple(float(_clean(x)) for x in row) for row in j),
+                            l.motor.rotor_inertia, _clean(math.cos(alpha)), _clean(math.sin(alpha))))
+    tool_R = np.array(model.tool_rotation, float)
+    tool_p = np.array(model.tool_position, float)
+    if model.convention == "standard":
+        R = _rx(alpha_prev)
+        tool_p = np.array([a_prev, 0.0, 0.0]) + R @ tool_p
+        tool_R = R @ tool_R
+    return Chain(model.name, tuple(joints), tuple(model.gravity), tuple(map(float, tool_p)),
+                 tuple(tuple(float(_clean(x)) for x in row) for row in tool_R))

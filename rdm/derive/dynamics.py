@@ -1,0 +1,234 @@
+"""Rigid-body dynamics: Newton-Euler (InvDyn), composite-rigid-body mass matrix, gravity, the
+Christoffel-consistent Coriolis matrix and forward dynamics.
+
+Khalil's customised Newton-Euler: link parameters about the frame origin (first moment MS, inertia J),
+everything expressed in the moving joint frames, the twist rotation applied separately from the joint
+rotation, gravity as the base acceleration -g, and the wrench the tool exerts on the environment
+entered as the load of the last link, so one recursion gives tau = M qdd + C qd + G + J^T F (5.2.12,
+5.2.14).
+"""
+from __future__ import annotations
+
+from .algebra import add, cross, dot, is_zero, matvec, mul, neg, sub, var_mat, var_vec, vadd, vneg, vscale, vsub
+from .chain import Chain
+from .kinematics import JointTrig, frames, origin, to_child, to_parent
+
+
+def _jmul(J, w):
+    return matvec(J, w)
+
+
+def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=None):
+    """Recursive Newton-Euler. Any of qd, qdd, wrench may be None (zero); gravity toggles -g at the
+    base. wrench = [f; n] exerted by the robot on the environment at the tool point, base axes.
+    Returns the joint forces (without armature)."""
+    n = ch.n
+    w = [0.0, 0.0, 0.0]
+    wd = [0.0, 0.0, 0.0]
+    vd = vneg(list(ch.gravity)) if gravity else [0.0, 0.0, 0.0]
+    fe = list(wrench[:3]) if wrench is not None else None
+    ne = list(wrench[3:]) if wrench is not None else None
+    F, N = [], []
+    for i, jt in enumerate(ch.joints):
+        c, s = trig.c[i], trig.s[i]
+        P = origin(jt, trig.d[i])
+        vd = to_child(jt, c, s, vadd(vd, cross(wd, P), cross(w, cross(w, P))))
+        w_in = to_child(jt, c, s, w)
+        wd = to_child(jt, c, s, wd)
+        dq = qd[i] if qd is not None else 0.0
+        ddq = qdd[i] if qdd is not None else 0.0
+        if jt.revolute:
+            wd = [add(wd[0], mul(w_in[1], dq)), sub(wd[1], mul(w_in[0], dq)), add(wd[2], ddq)]
+            w = [w_in[0], w_in[1], add(w_in[2], dq)]
+        else:
+            w = w_in
+            vd = [add(vd[0], mul(2.0, mul(w[1], dq))), sub(vd[1], mul(2.0, mul(w[0], dq))), add(vd[2], ddq)]
+        w, wd, vd = var_vec(B, w), var_vec(B, wd), var_vec(B, vd)
+        if fe is not None:                       # rotate the tool wrench down the chain to frame {n}
+            fe = var_vec(B, to_child(jt, c, s, fe))
+            ne = var_vec(B, to_child(jt, c, s, ne))
+        ms, J = list(jt.ms), [list(r) for r in jt.j]
+        # F_i = m vd + wd x MS + w x (w x MS);  N_i = J wd + w x (J w) + MS x vd
+        Fi = vadd(vscale(jt.mass, vd), cross(wd, ms), cross(w, cross(w, ms)))
+        Ni = vadd(_jmul(J, wd), cross(w, _jmul(J, w)), cross(ms, vd))
+        F.append(var_vec(B, Fi))
+        N.append(var_vec(B, Ni))
+    # backward recursion: f_i = F_i + R f_{i+1},  n_i = N_i + R n_{i+1} + P_{i+1} x R f_{i+1}
+    if fe is not None:
+        f_next = fe
+        n_next = vadd(ne, cross(list(ch.tool_p), fe))
+        f_next, n_next = var_vec(B, f_next), var_vec(B, n_next)
+        f = vadd(F[-1], f_next)
+        nn = vadd(N[-1], n_next)
+    else:
+        f, nn = F[-1], N[-1]
+    tau = [None] * n
+    for i in range(n - 1, -1, -1):
+        jt = ch.joints[i]
+        f, nn = var_vec(B, f), var_vec(B, nn)
+        tau[i] = nn[2] if jt.revolute else f[2]
+        if i == 0:
+            break
+        c, s = trig.c[i], trig.s[i]
+        Rf = to_parent(jt, c, s, f)
+        Rn = to_parent(jt, c, s, nn)
+        P = origin(jt, trig.d[i])
+        f = vadd(F[i - 1], Rf)
+        nn = vadd(N[i - 1], Rn, cross(P, Rf))
+    return tau
+
+
+def _skew_mul(P, Q):
+    """[P]x [Q]x as a 3x3 matrix (= Q P^T - (P.Q) I)."""
+    pq = dot(P, Q)
+    return [[sub(mul(Q[i], P[j]), pq) if i == j else mul(Q[i], P[j]) for j in range(3)] for i in range(3)]
+
+
+def mass_matrix(ch: Chain, B, trig: JointTrig):
+    """Composite-rigid-body algorithm (the thesis' inertia matrix): composite mass, first moment and
+    inertia of links i..n about O_i, then each column propagated down the chain."""
+    n = ch.n
+    Mc = [jt.mass for jt in ch.joints]
+    MS = [list(jt.ms) for jt in ch.joints]
+    Jc = [[list(r) for r in jt.j] for jt in ch.joints]
+    for i in range(n - 1, 0, -1):
+        jt = ch.joints[i]
+        c, s = trig.c[i], trig.s[i]
+        P = origin(jt, trig.d[i])
+        m = Mc[i]
+        sR = var_vec(B, to_parent(jt, c, s, MS[i]))                       # R MS_j
+        # R J R^T, as R (R J)^T
+        RJ = [to_parent(jt, c, s, [Jc[i][0][k], Jc[i][1][k], Jc[i][2][k]]) for k in range(3)]  # columns of R J
+        RJ = [[RJ[k][r] for k in range(3)] for r in range(3)]
+        RJRt = [to_parent(jt, c, s, RJ[r]) for r in range(3)]              # rows of (R J) R^T
+        A = _skew_mul(P, sR)
+        Bm = _skew_mul(sR, P)
+        PP = _skew_mul(P, P)
+        Jn = [[sub(sub(add(Jc[i - 1][r][k], RJRt[r][k]), add(A[r][k], Bm[r][k])), mul(m, PP[r][k]))
+               for k in range(3)] for r in range(3)]
+        Jc[i - 1] = var_mat(B, Jn)
+        MS[i - 1] = var_vec(B, vadd(MS[i - 1], sR, vscale(m, P)))
+        Mc[i - 1] = Mc[i - 1] + m
+    M = [[0.0] * n for _ in range(n)]
+    for j in range(n):
+        jt = ch.joints[j]
+        if jt.revolute:   # unit qdd_j about z: f = z x MS, n = J z
+            f = [neg(MS[j][1]), MS[j][0], 0.0]
+            nn = [Jc[j][0][2], Jc[j][1][2], Jc[j][2][2]]
+            M[j][j] = add(nn[2], jt.armature)
+        else:             # unit acceleration along z: f = Mc z, n = MS x z
+            f = [0.0, 0.0, Mc[j]]
+            nn = [MS[j][1], neg(MS[j][0]), 0.0]
+            M[j][j] = add(f[2], jt.armature)
+        for i in range(j, 0, -1):
+            ji = ch.joints[i]
+            c, s = trig.c[i], trig.s[i]
+            Rf = to_parent(ji, c, s, f)
+            nn = var_vec(B, vadd(to_parent(ji, c, s, nn), cross(origin(ji, trig.d[i]), Rf)))
+            f = var_vec(B, Rf)
+            M[i - 1][j] = nn[2] if ch.joints[i - 1].revolute else f[2]
+            M[j][i - 1] = M[i - 1][j]
+    return M
+
+
+def gravity(ch: Chain, B, trig: JointTrig):
+    """Gravity vector alone: g rotated up the chain, composite first moments down it;
+    G_i = -(MS^c_i x g_i)_z (revolute) or -M^c_i g_i,z (prismatic)."""
+    n = ch.n
+    g = list(ch.gravity)
+    gs = []
+    for i, jt in enumerate(ch.joints):
+        g = var_vec(B, to_child(jt, trig.c[i], trig.s[i], g))
+        gs.append(g)
+    G = [0.0] * n
+    MS = list(ch.joints[-1].ms)
+    Mc = ch.joints[-1].mass
+    for i in range(n - 1, -1, -1):
+        jt = ch.joints[i]
+        g = gs[i]
+        if jt.revolute:
+            G[i] = neg(sub(mul(MS[0], g[1]), mul(MS[1], g[0])))
+        else:
+            G[i] = neg(mul(Mc, g[2]))
+        if i == 0:
+            break
+        sR = to_parent(jt, trig.c[i], trig.s[i], MS)
+        MS = var_vec(B, vadd(list(ch.joints[i - 1].ms), sR, vscale(Mc, origin(jt, trig.d[i]))))
+        Mc = Mc + ch.joints[i - 1].mass
+    return G
+
+
+def coriolis_matrix(ch: Chain, B, trig: JointTrig, qd):
+    """C(q, qd) with M-dot - 2C skew-symmetric: C = sum_j m_j Jv_j^T Jv-dot_j
+    + Jw_j^T (I_j Jw-dot_j + [w_j]x I_j Jw_j), link Jacobians at the centres of mass, base axes."""
+    n = ch.n
+    Rs, ps, _, _ = frames(ch, B, trig)
+    z = [[R[0][2], R[1][2], R[2][2]] for R in Rs]
+    # base-frame angular velocity of each link, origin velocities
+    w, od = [0.0] * 3, [0.0] * 3
+    ws, ods = [], []
+    for i, jt in enumerate(ch.joints):
+        if i > 0:
+            od = var_vec(B, vadd(od, cross(w, vsub(ps[i], ps[i - 1]))))
+        if jt.revolute:
+            w = var_vec(B, vadd(w, vscale(qd[i], z[i])))
+        else:
+            od = var_vec(B, vadd(od, vscale(qd[i], z[i])))
+        ws.append(w)
+        ods.append(od)
+    zd = [var_vec(B, cross(ws[k], z[k])) for k in range(n)]
+    C = [[0.0] * n for _ in range(n)]
+    for j, jt in enumerate(ch.joints):
+        if jt.mass == 0 and all(is_zero(x) for r in jt.j for x in r):
+            continue
+        R = Rs[j]
+        com = [x / jt.mass for x in jt.ms] if jt.mass else [0.0, 0.0, 0.0]
+        cj = var_vec(B, vadd(ps[j], matvec(R, com)))
+        cjd = var_vec(B, vadd(ods[j], cross(ws[j], vsub(cj, ps[j]))))
+        Ic = [[jt.j[r][k] - jt.mass * ((com[0] ** 2 + com[1] ** 2 + com[2] ** 2) * (r == k) - com[r] * com[k])
+               for k in range(3)] for r in range(3)]
+        RIc = var_mat(B, [matvec(R, [Ic[0][k], Ic[1][k], Ic[2][k]]) for k in range(3)])  # RIc[k]: column k
+        Iw = var_mat(B, [matvec(R, [RIc[k][r] for k in range(3)]) for r in range(3)])    # rows of R Ic R^T
+        Jv, Jvd, Jw, Jwd = [], [], [], []
+        for k in range(j + 1):
+            if ch.joints[k].revolute:
+                r = vsub(cj, ps[k])
+                Jv.append(var_vec(B, cross(z[k], r)))
+                Jvd.append(var_vec(B, vadd(cross(zd[k], r), cross(z[k], vsub(cjd, ods[k])))))
+                Jw.append(z[k])
+                Jwd.append(zd[k])
+            else:
+                Jv.append(z[k])
+                Jvd.append(zd[k])
+                Jw.append(None)
+                Jwd.append(None)
+        wI = [matvec(Iw, x) if x is not None else None for x in Jw]                  # I Jw columns
+        wIw = [var_vec(B, cross(ws[j], x)) if x is not None else None for x in wI]   # [w] I Jw
+        IJwd = [var_vec(B, matvec(Iw, x)) if x is not None else None for x in Jwd]
+        for a in range(j + 1):
+            for b in range(j + 1):
+                term = mul(jt.mass, dot(Jv[a], Jvd[b]))
+                if Jw[a] is not None and Jw[b] is not None:
+                    term = add(term, dot(Jw[a], vadd(IJwd[b], wIw[b])))
+                C[a][b] = B.var(add(C[a][b], term))
+    return C
+
+
+def cholesky_solve(B, M, b):
+    """Solve M x = b for symmetric positive-definite M by LDL^T (no square roots)."""
+    n = len(b)
+    L = [[0.0] * n for _ in range(n)]
+    D = [0.0] * n
+    Dinv = [0.0] * n
+    for j in range(n):
+        D[j] = B.var(sub(M[j][j], add(*[mul(mul(L[j][k], L[j][k]), D[k]) for k in range(j)])))
+        Dinv[j] = B.var(1.0 / D[j]) if not isinstance(D[j], float) else 1.0 / D[j]
+        for i in range(j + 1, n):
+            L[i][j] = B.var(mul(sub(M[i][j], add(*[mul(mul(L[i][k], L[j][k]), D[k]) for k in range(j)])), Dinv[j]))
+    y = [0.0] * n
+    for i in range(n):
+        y[i] = B.var(sub(b[i], add(*[mul(L[i][k], y[k]) for k in range(i)])))
+    x = [0.0] * n
+    for i in range(n - 1, -1, -1):
+        x[i] = B.var(sub(mul(y[i], Dinv[i]), add(*[mul(L[k][i], x[k]) for k in range(i + 1, n)])))
+    return x

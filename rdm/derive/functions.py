@@ -1,0 +1,187 @@
+"""The generated API: every function's inputs, outputs and derivation. Names are the Python methods
+and the C symbols `<robot>_<name>`; the docs go into the C header."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from .algebra import add, mul, var_vec, vsub
+from .chain import Chain
+from .dynamics import cholesky_solve, coriolis_matrix, gravity, mass_matrix, rnea
+from .kinematics import JointTrig, acceleration_bias, frames, jacobian_columns
+from .orientation import angle_axis_rates
+
+
+@dataclass(frozen=True)
+class Spec:
+    name: str
+    thesis: str                 # the thesis' name / equations, for the docs
+    inputs: Callable            # n -> [(name, size, doc)]
+    outputs: Callable           # n -> [(name, size, doc)]
+    derive: Callable            # (chain, B, *input_lists) -> [output lists]
+    doc: str
+
+
+def _q(n): return ("q", n, "joint positions [rad | m]")
+def _qd(n): return ("qd", n, "joint velocities")
+def _wrench(): return ("wrench", 6, "F = [f; n] exerted by the robot on the environment at the tool point, base axes")
+
+
+def _flat(rows):
+    return [x for r in rows for x in r]
+
+
+def _jac_rows(Jv, Jw):
+    n = len(Jv)
+    return [[Jv[j][r] for j in range(n)] for r in range(3)] + [[Jw[j][r] for j in range(n)] for r in range(3)]
+
+
+def _pose(ch, B, q, qd=None):
+    trig = JointTrig(ch, B, q)
+    Rs, ps, Rt, pt = frames(ch, B, trig)
+    return trig, Rs, ps, Rt, pt
+
+
+def d_fk(ch, B, q):
+    _, _, _, Rt, pt = _pose(ch, B, q)
+    return [pt, _flat(Rt)]
+
+
+def d_jacobian(ch, B, q):
+    _, Rs, ps, _, pt = _pose(ch, B, q)
+    return [_flat(_jac_rows(*jacobian_columns(ch, Rs, ps, pt)))]
+
+
+def _jdot(ch, B, trig, Rs, qd):
+    a_lin, a_ang = acceleration_bias(ch, B, trig, qd)
+    R = Rs[-1]
+    from .algebra import matvec
+    return matvec(R, a_lin) + matvec(R, a_ang)
+
+
+def d_jdot(ch, B, q, qd):
+    trig, Rs, _, _, _ = _pose(ch, B, q)
+    return [_jdot(ch, B, trig, Rs, qd)]
+
+
+def d_pose_jac_jdot(ch, B, q, qd):
+    trig, Rs, ps, Rt, pt = _pose(ch, B, q)
+    J = _flat(_jac_rows(*jacobian_columns(ch, Rs, ps, pt)))
+    return [pt, _flat(Rt), J, _jdot(ch, B, trig, Rs, qd)]
+
+
+def _armature(ch, tau, qdd):
+    return [add(t, mul(jt.armature, a)) for t, jt, a in zip(tau, ch.joints, qdd)]
+
+
+def d_mass(ch, B, q):
+    return [_flat(mass_matrix(ch, B, JointTrig(ch, B, q)))]
+
+
+def d_coriolis_matrix(ch, B, q, qd):
+    return [_flat(coriolis_matrix(ch, B, JointTrig(ch, B, q), qd))]
+
+
+def d_coriolis(ch, B, q, qd):
+    return [rnea(ch, B, JointTrig(ch, B, q), qd=qd, gravity=False)]
+
+
+def d_gravity(ch, B, q):
+    return [gravity(ch, B, JointTrig(ch, B, q))]
+
+
+def d_bias(ch, B, q, qd, w):
+    return [rnea(ch, B, JointTrig(ch, B, q), qd=qd, wrench=w)]
+
+
+def d_invdyn(ch, B, q, qd, qdd, w):
+    tau = rnea(ch, B, JointTrig(ch, B, q), qd=qd, qdd=qdd, wrench=w)
+    return [_armature(ch, tau, qdd)]
+
+
+def d_fwddyn(ch, B, q, qd, tau, w):
+    trig = JointTrig(ch, B, q)
+    M = mass_matrix(ch, B, trig)
+    h = rnea(ch, B, trig, qd=qd, wrench=w)
+    rhs = var_vec(B, vsub(tau, h))
+    return [cholesky_solve(B, M, rhs)]
+
+
+def d_aa(ch, B, K, Kd, Kdd):
+    w, wd = angle_axis_rates(B, K, Kd, Kdd)
+    return [w, wd]
+
+
+def d_rr(ch, B, q, wp, wo, xp, xo):
+    _, Rs, ps, _, pt = _pose(ch, B, q)
+    Jv, Jw = jacobian_columns(ch, Rs, ps, pt)
+    n = ch.n
+    Jv_w = [var_vec(B, [mul(wp[r], Jv[j][r]) for r in range(3)]) for j in range(n)]
+    Jw_w = [var_vec(B, [mul(wo[r], Jw[j][r]) for r in range(3)]) for j in range(n)]
+    A = [[0.0] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(i, n):
+            A[i][j] = A[j][i] = add(*[mul(Jv_w[i][r], Jv[j][r]) for r in range(3)],
+                                    *[mul(Jw_w[i][r], Jw[j][r]) for r in range(3)])
+    b = [add(*[mul(Jv_w[i][r], xp[r]) for r in range(3)], *[mul(Jw_w[i][r], xo[r]) for r in range(3)])
+         for i in range(n)]
+    return [_flat(A), b]
+
+
+SPECS = [
+    Spec("forward_kinematics", "RED_PosJacDjac_tool (pose part), 5.2.4",
+         lambda n: [_q(n)],
+         lambda n: [("p", 3, "tool position, base frame [m]"), ("R", 9, "tool rotation ^0R_T, row-major")],
+         d_fk, "Tool position and rotation in the base frame."),
+    Spec("jacobian", "3.3.3, 3.3.5", lambda n: [_q(n)],
+         lambda n: [("J", 6 * n, "6 x n geometric Jacobian, rows [v; w], base axes, row-major")],
+         d_jacobian, "Geometric Jacobian of the tool point: linear rows then angular, base axes."),
+    Spec("jacobian_dot_qd", "5.2.8-5.2.11", lambda n: [_q(n), _qd(n)],
+         lambda n: [("a", 6, "J-dot q-dot = [linear; angular] tool acceleration at qdd = 0, base axes")],
+         d_jdot, "J-dot q-dot by the forward acceleration recursion with qdd = 0 (5.2.10)."),
+    Spec("pose_jacobian_jdot", "RED_PosJacDjac_tool, 5.2.4", lambda n: [_q(n), _qd(n)],
+         lambda n: [("p", 3, "tool position [m]"), ("R", 9, "tool rotation, row-major"),
+                    ("J", 6 * n, "6 x n Jacobian, row-major"), ("a", 6, "J-dot q-dot")],
+         d_pose_jac_jdot, "Pose, Jacobian and J-dot q-dot in one call (what the controller calls each step)."),
+    Spec("mass_matrix", "Inertia matrix, Table A-2", lambda n: [_q(n)],
+         lambda n: [("M", n * n, "n x n joint-space inertia matrix incl. rotor armature, row-major")],
+         d_mass, "Joint-space inertia matrix by the composite-rigid-body recursion, with rotor armature."),
+    Spec("coriolis_matrix", "4.3.14, 4.3.16", lambda n: [_q(n), _qd(n)],
+         lambda n: [("C", n * n, "n x n Coriolis/centrifugal matrix, M-dot - 2C skew, row-major")],
+         d_coriolis_matrix, "Christoffel-consistent Coriolis matrix: C(q, qd) qd = coriolis, M-dot - 2C skew."),
+    Spec("coriolis", "Coriolis, Table A-2", lambda n: [_q(n), _qd(n)],
+         lambda n: [("c", n, "C(q, qd) qd")], d_coriolis, "Coriolis and centrifugal torques C(q, qd) qd."),
+    Spec("gravity", "Gravity vector, Table A-2", lambda n: [_q(n)],
+         lambda n: [("g", n, "G(q)")], d_gravity, "Gravity torques G(q)."),
+    Spec("bias_forces", "Coriolis + gravity + external force, Table A-2", lambda n: [_q(n), _qd(n), _wrench()],
+         lambda n: [("h", n, "C qd + G + J^T F")], d_bias, "C(q, qd) qd + G(q) + J^T F."),
+    Spec("inverse_dynamics", "InvDyn, 5.2.12-5.2.14", lambda n: [_q(n), _qd(n), ("qdd", n, "joint accelerations"),
+                                                                 _wrench()],
+         lambda n: [("tau", n, "joint torques/forces")], d_invdyn,
+         "tau = M(q) qdd + C(q, qd) qd + G(q) + J^T F by Newton-Euler."),
+    Spec("forward_dynamics", "5.2.12 solved for qdd", lambda n: [_q(n), _qd(n), ("tau", n, "joint torques"),
+                                                                _wrench()],
+         lambda n: [("qdd", n, "joint accelerations")], d_fwddyn,
+         "qdd = M^-1 (tau - C qd - G - J^T F), LDL^T solve of the generated M."),
+    Spec("angle_axis_rates", "ddAA2alpha, Appendix C (C.3-C.22)",
+         lambda n: [("K", 3, "angle-axis vector k theta"), ("Kd", 3, "its first derivative"),
+                    ("Kdd", 3, "its second derivative")],
+         lambda n: [("w", 3, "angular velocity, base axes"), ("wd", 3, "angular acceleration, base axes")],
+         d_aa, "Angular velocity and acceleration of exp([K]x) from K, K-dot, K-ddot."),
+    Spec("rr_products", "RR products, A.2.2.3", lambda n: [_q(n), ("w_p", 3, "diag(Wp)"), ("w_o", 3, "diag(Wo)"),
+                                                           ("x_p", 3, "linear task vector"),
+                                                           ("x_o", 3, "angular task vector")],
+         lambda n: [("A", n * n, "Jp^T Wp Jp + Jo^T Wo Jo, row-major"), ("b", n, "Jp^T Wp x_p + Jo^T Wo x_o")],
+         d_rr, "Redundancy-resolution products at the Jacobian of q (weights diagonal)."),
+]
+BY_NAME = {s.name: s for s in SPECS}
+
+
+def derive(spec: Spec, ch: Chain, B):
+    """Run one derivation on a back-end and return what it lowers to (IR, or values for 'numeric')."""
+    ins = spec.inputs(ch.n)
+    syms = [B.inputs(name, size) for name, size, _ in ins]
+    outs = spec.derive(ch, B, *syms)
+    onames = spec.outputs(ch.n)
+    return B.lower(f"{ch.name}_{spec.name}", [(n, s, d) for (n, _, d), s in zip(ins, syms)],
+                   [(n, v, d) for (n, _, d), v in zip(onames, outs)], spec.doc)

@@ -1,0 +1,154 @@
+"""Kinematics: joint transforms, forward kinematics, geometric Jacobian, J-dot q-dot.
+
+Modified DH (Craig): ^{i-1}T_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i). The twist rotation
+Rx is applied separately from the joint rotation Rz, so a constant twist costs nothing when it is 0
+or +-90 deg and a few multiplications otherwise.
+"""
+from __future__ import annotations
+
+from .algebra import add, cross, matTvec, matvec, mul, neg, sub, var_mat, var_vec, vadd, vsub
+from .chain import Chain
+
+
+class JointTrig:
+    """sin/cos of each joint angle, computed once per function."""
+
+    def __init__(self, ch: Chain, B, q):
+        self.c, self.s, self.d = [], [], []
+        for jt, qi in zip(ch.joints, q):
+            if jt.revolute:
+                th = add(qi, jt.theta)
+                self.c.append(B.var(B.cos(th)))
+                self.s.append(B.var(B.sin(th)))
+                self.d.append(jt.d)
+            else:
+                self.c.append(_c(jt.theta))
+                self.s.append(_s(jt.theta))
+                self.d.append(B.var(add(qi, jt.d)))
+
+
+def _c(x):
+    import math
+    from .chain import _clean
+    return _clean(math.cos(x))
+
+
+def _s(x):
+    import math
+    from .chain import _clean
+    return _clean(math.sin(x))
+
+
+# --- rotations applied to vectors -------------------------------------------------------------
+
+def rx_vec(jt, v):
+    """Rx(alpha) v."""
+    c, s = jt.ca, jt.sa
+    return [v[0], sub(mul(c, v[1]), mul(s, v[2])), add(mul(s, v[1]), mul(c, v[2]))]
+
+
+def rxT_vec(jt, v):
+    """Rx(alpha)^T v."""
+    c, s = jt.ca, jt.sa
+    return [v[0], add(mul(c, v[1]), mul(s, v[2])), sub(mul(c, v[2]), mul(s, v[1]))]
+
+
+def rz_vec(c, s, v):
+    return [sub(mul(c, v[0]), mul(s, v[1])), add(mul(s, v[0]), mul(c, v[1])), v[2]]
+
+
+def rzT_vec(c, s, v):
+    return [add(mul(c, v[0]), mul(s, v[1])), sub(mul(c, v[1]), mul(s, v[0])), v[2]]
+
+
+def to_child(jt, c, s, v):
+    """^iR_{i-1} v = Rz(theta)^T Rx(alpha)^T v."""
+    return rzT_vec(c, s, rxT_vec(jt, v))
+
+
+def to_parent(jt, c, s, v):
+    """^{i-1}R_i v = Rx(alpha) Rz(theta) v."""
+    return rx_vec(jt, rz_vec(c, s, v))
+
+
+def origin(jt, d):
+    """^{i-1}P_i = [a, -sin(alpha) d, cos(alpha) d]."""
+    return [jt.a, neg(mul(jt.sa, d)), mul(jt.ca, d)]
+
+
+def local_rotation(jt, c, s):
+    """^{i-1}R_i = Rx(alpha) Rz(theta) as rows."""
+    ca, sa = jt.ca, jt.sa
+    return [[c, neg(s), 0.0],
+            [mul(ca, s), mul(ca, c), neg(sa)],
+            [mul(sa, s), mul(sa, c), ca]]
+
+
+def frames(ch: Chain, B, trig: JointTrig):
+    """Base-frame rotation and origin of every joint frame, and of the tool: (Rs, ps), Rs[i] rows.
+
+    R_i = R_{i-1} Rx(alpha) Rz(theta): the twist mixes columns 1,2, the joint mixes columns 0,1.
+    """
+    R = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    p = [0.0, 0.0, 0.0]
+    Rs, ps = [], []
+    for i, jt in enumerate(ch.joints):
+        p = var_vec(B, vadd(p, matvec(R, origin(jt, trig.d[i]))))
+        cols = [[R[r][k] for r in range(3)] for k in range(3)]
+        ca, sa = jt.ca, jt.sa
+        c1 = [add(mul(ca, x), mul(sa, y)) for x, y in zip(cols[1], cols[2])]
+        c2 = [sub(mul(ca, y), mul(sa, x)) for x, y in zip(cols[1], cols[2])]
+        c, s = trig.c[i], trig.s[i]
+        c0n = [add(mul(c, x), mul(s, y)) for x, y in zip(cols[0], c1)]
+        c1n = [sub(mul(c, y), mul(s, x)) for x, y in zip(cols[0], c1)]
+        R = var_mat(B, [[c0n[r], c1n[r], c2[r]] for r in range(3)])
+        Rs.append(R)
+        ps.append(p)
+    pt = var_vec(B, vadd(p, matvec(R, list(ch.tool_p))))
+    Rt = [[add(*[mul(R[r][k], ch.tool_R[k][col]) for k in range(3)]) for col in range(3)] for r in range(3)]
+    return Rs, ps, var_mat(B, Rt), pt
+
+
+def jacobian_columns(ch: Chain, Rs, ps, pt):
+    """Geometric Jacobian of the tool point (3.3.3): linear rows z_i x (p_t - o_i) (revolute) or z_i
+    (prismatic), angular rows z_i (revolute) or 0, base axes. Returns (Jv, Jw) as lists of columns."""
+    Jv, Jw = [], []
+    for jt, R, o in zip(ch.joints, Rs, ps):
+        z = [R[0][2], R[1][2], R[2][2]]
+        if jt.revolute:
+            Jv.append(cross(z, vsub(pt, o)))
+            Jw.append(z)
+        else:
+            Jv.append(z)
+            Jw.append([0.0, 0.0, 0.0])
+    return Jv, Jw
+
+
+def acceleration_bias(ch: Chain, B, trig: JointTrig, qd):
+    """J-dot q-dot of the tool, in the last joint frame (5.2.8-5.2.10): the forward acceleration
+    recursion with q-ddot = 0 and no gravity. Returns (a_lin, a_ang) in frame {n}."""
+    w = [0.0, 0.0, 0.0]
+    wd = [0.0, 0.0, 0.0]
+    vd = [0.0, 0.0, 0.0]
+    for i, jt in enumerate(ch.joints):
+        c, s = trig.c[i], trig.s[i]
+        P = origin(jt, trig.d[i])
+        # parent-frame terms: vd + wd x P + w x (w x P)
+        vd_p = vadd(vd, cross(wd, P), cross(w, cross(w, P)))
+        vd = to_child(jt, c, s, vd_p)
+        w_in = to_child(jt, c, s, w)
+        wd = to_child(jt, c, s, wd)
+        if jt.revolute:
+            wd = [add(wd[0], mul(w_in[1], qd[i])), sub(wd[1], mul(w_in[0], qd[i])), wd[2]]   # w x qd z
+            w = [w_in[0], w_in[1], add(w_in[2], qd[i])]
+        else:
+            w = w_in
+            vd = [add(vd[0], mul(2.0, mul(w[1], qd[i]))), sub(vd[1], mul(2.0, mul(w[0], qd[i]))), vd[2]]
+        w, wd, vd = var_vec(B, w), var_vec(B, wd), var_vec(B, vd)
+    P = list(ch.tool_p)
+    a_lin = vadd(vd, cross(wd, P), cross(w, cross(w, P)))
+    return var_vec(B, a_lin), wd
+
+
+def rotate_to_base(R, v):
+    return matvec(R, v)

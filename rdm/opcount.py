@@ -1,0 +1,37 @@
+"""Operation counts measured on the emitted C text (the figures in manifest.json and the report).
+
+add = binary + and - plus unary minus; mul = * and /; calls counted by name. Parenthesised negative
+literals are constants, not operations.
+"""
+from __future__ import annotations
+
+import re
+
+_FUNC = re.compile(r"^void (\w+)\((.*?)\)\n\{\n(.*?)^\}", re.S | re.M)
+_NEG_LITERAL = re.compile(r"\(-[0-9.][0-9.eE+-]*\)")
+_CALL = re.compile(r"\b(sin|cos|sqrt|tan|exp|log|fabs|pow)\(")
+_BINARY = re.compile(r"(?<=[\w\])]) ([-+*/]) ")
+
+
+def count_source(c_text: str) -> dict:
+    """{symbol: {'add', 'mul', 'calls': {...}, 'cmp', 'lines'}} for every function in a C file."""
+    out = {}
+    for name, _, body in _FUNC.findall(c_text):
+        add = mul = cmp = 0
+        calls: dict = {}
+        for line in body.splitlines():
+            if "=" not in line:
+                continue
+            rhs = _NEG_LITERAL.sub("0", line.split("=", 1)[1])
+            for op in _BINARY.findall(rhs):
+                if op in "+-":
+                    add += 1
+                else:
+                    mul += 1
+            add += len(re.findall(r"(?:^|[=(,?:]) ?-(?=[\w(])", rhs.strip()))
+            cmp += rhs.count(" < ")
+            for c in _CALL.findall(rhs):
+                calls[c] = calls.get(c, 0) + 1
+        out[name] = {"add": add, "mul": mul, "total": add + mul, "calls": calls, "cmp": cmp,
+                     "lines": body.count("\n")}
+    return out
