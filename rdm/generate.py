@@ -32,7 +32,9 @@ def generator_digest() -> str:
     """Hash of the generator's own source, so a changed derivation invalidates every cache."""
     h = hashlib.sha256()
     root = Path(__file__).parent
-    for p in sorted(list(root.rglob("*.py")) + list(root.rglob("*.j2"))):
+    parts = [root / "ir.py", root / "emit.py", root / "opcount.py", root / "build.py", root / "generate.py"]
+    for p in sorted(parts + list(root.glob("derive/*.py")) + list(root.glob("symbolic/*.py"))
+                    + list(root.glob("templates/*.j2"))):
         h.update(p.relative_to(root).as_posix().encode())
         h.update(p.read_bytes())
     return h.hexdigest()

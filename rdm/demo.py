@@ -1,0 +1,94 @@
+"""`rdm demo` (the end of `make run`): a tour of the generated REDIESTRO kernels.
+
+Isotropic configuration of Table B-1 (condition number of the length-scaled Jacobian), gravity torques
+against the actuator limits, then 2 s of free fall (tau = 0) integrated with RK4 on the generated
+forward dynamics, whose energy balance is plotted to runs/demo/free_fall.png.
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .loader import load
+
+ISOTROPIC_DEG = [0.0, -11.01, 91.94, 113.93, -2.26, 150.25, 63.76]
+
+
+def scaled_condition(J, L):
+    Js = J.copy()
+    Js[:3] /= L
+    s = np.linalg.svd(Js, compute_uv=False)
+    return s[0] / s[-1]
+
+
+def potential(r, q):
+    """V(q) - V(0) = integral_0^1 G(s q).q ds (G = dV/dq), by 12-point Gauss-Legendre."""
+    s, w = np.polynomial.legendre.leggauss(12)
+    s, w = 0.5 * (s + 1), 0.5 * w
+    return sum(wi * r.gravity(si * q) @ q for si, wi in zip(s, w))
+
+
+def demo(robot="robots/rediestro.yaml", backend="casadi", out=None, run_dir="runs/demo"):
+    r = load(robot, backend=backend, out=out)
+    n = r.n
+    print(f"\n## Demo: {r.name} ({n} dof, {r.backend})\n")
+    if r.name == "rediestro":
+        q = np.radians(ISOTROPIC_DEG)
+        J = r.jacobian(q)
+        Ls = np.linspace(0.15, 0.3, 3001)
+        conds = [scaled_condition(J, L) for L in Ls]
+        k = int(np.argmin(conds))
+        print(f"isotropic configuration (Table B-1): cond(J, linear rows / L) = {conds[k]:.4f} at L = {Ls[k]:.4f} m")
+        p, R = r.forward_kinematics(q)
+        print(f"tool position there: {np.round(p, 4)} m")
+    else:
+        q = np.zeros(n)
+    g = r.gravity(q)
+    limits = np.array([l.motor.max_torque or np.inf for l in r.model.links])
+    print("gravity torques [Nm]:", np.round(g, 2), " (fraction of max motor torque:",
+          np.round(np.abs(g) / limits, 2), ")")
+    # free fall with tau = 0: kinetic + potential energy must stay constant
+    dt, T = 1e-3, 2.0
+    x = np.concatenate([q, np.zeros(n)])
+    tau = np.zeros(n)
+
+    def f(x):
+        return np.concatenate([x[n:], r.forward_dynamics(x[:n], x[n:], tau)])
+
+    E0 = potential(r, x[:n])
+    ts, Es, Ks = [], [], []
+    t0 = time.perf_counter()
+    for i in range(int(T / dt) + 1):
+        if i % 20 == 0:
+            K = 0.5 * x[n:] @ r.mass_matrix(x[:n]) @ x[n:]
+            ts.append(i * dt)
+            Ks.append(K)
+            Es.append(K + potential(r, x[:n]) - E0)
+        k1 = f(x)
+        k2 = f(x + 0.5 * dt * k1)
+        k3 = f(x + 0.5 * dt * k2)
+        k4 = f(x + dt * k3)
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    wall = time.perf_counter() - t0
+    drift = max(abs(e) for e in Es) / max(max(Ks), 1e-12)
+    print(f"free fall, {T:.0f} s RK4 at 1 kHz: {wall * 1e3:.0f} ms wall; max |energy drift| / max kinetic = {drift:.1e}")
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(ts, Ks, label="kinetic energy")
+    ax.plot(ts, Es, label="total energy change")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("J")
+    ax.set_title(f"{r.name}: free fall on the generated forward dynamics (RK4, 1 kHz)")
+    ax.legend()
+    fig.tight_layout()
+    tmp = run_dir / ".free_fall.png"
+    fig.savefig(tmp, format="png", dpi=110)
+    tmp.replace(run_dir / "free_fall.png")
+    print(f"plot: {run_dir / 'free_fall.png'}")

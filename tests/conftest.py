@@ -1,0 +1,90 @@
+"""Shared fixtures: the three robots with both back-ends (built once, cached in generated/) and
+reproducible random states."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))      # `import reference`
+
+import rdm  # noqa: E402
+
+ROBOTS = ("rediestro", "planar3", "stanford")
+BACKENDS = ("casadi", "sympy")
+SEED = 20240611
+
+
+def robot_path(name: str) -> Path:
+    return ROOT / "robots" / f"{name}.yaml"
+
+
+_CACHE: dict = {}
+
+
+def get_robot(name: str, backend: str):
+    key = (name, backend)
+    if key not in _CACHE:
+        _CACHE[key] = rdm.load(robot_path(name), backend=backend)
+    return _CACHE[key]
+
+
+@pytest.fixture(scope="session", params=ROBOTS)
+def robot_name(request):
+    return request.param
+
+
+@pytest.fixture(scope="session", params=BACKENDS)
+def backend(request):
+    return request.param
+
+
+@pytest.fixture(scope="session")
+def robot(robot_name, backend):
+    """Every robot with every back-end."""
+    return get_robot(robot_name, backend)
+
+
+@pytest.fixture(scope="session")
+def casadi_robot(robot_name):
+    return get_robot(robot_name, "casadi")
+
+
+@pytest.fixture(scope="session")
+def sympy_robot(robot_name):
+    return get_robot(robot_name, "sympy")
+
+
+def random_q(model, rng):
+    """Uniform in the joint limits (revolute limits capped at +-pi)."""
+    lo = np.array([max(l.lower, -np.pi) for l in model.links])
+    hi = np.array([min(l.upper, np.pi) for l in model.links])
+    return rng.uniform(lo, hi)
+
+
+def random_states(model, count, seed=SEED):
+    """[(q, qd, qdd, wrench)] reproducible for a given robot."""
+    rng = np.random.default_rng([seed, sum(map(ord, model.name))])
+    n = model.dof
+    out = []
+    for _ in range(count):
+        q = random_q(model, rng)
+        qd = rng.normal(0.0, 1.0, n)
+        qdd = rng.normal(0.0, 2.0, n)
+        w = np.concatenate([rng.normal(0.0, 20.0, 3), rng.normal(0.0, 2.0, 3)])
+        out.append((q, qd, qdd, w))
+    return out
+
+
+@pytest.fixture(scope="session")
+def states(robot):
+    return random_states(robot.model, 8)
+
+
+def rel_err(a, b):
+    """max |a - b| / max(1, max |b|)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))

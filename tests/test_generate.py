@@ -1,0 +1,82 @@
+"""Pipeline behaviour: manifest contents, caching by hash, atomic publication, loader shape checks."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rdm
+from rdm import generate as gen
+from rdm.errors import RdmInputError
+from rdm.model import load_model
+
+ROOT = Path(__file__).resolve().parents[1]
+PLANAR = ROOT / "robots" / "planar3.yaml"
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    out = tmp_path_factory.mktemp("gen")
+    model = load_model(PLANAR)
+    d = gen.generate(model, out=out, quiet=True, source=str(PLANAR))
+    return model, out, d
+
+
+def test_manifest_and_layout(built):
+    model, out, d = built
+    link = out / "planar3"
+    assert link.is_symlink() and link.resolve() == d.resolve()
+    m = json.loads((link / "manifest.json").read_text())
+    assert m["backend"] == "casadi" and m["description_digest"] == model.digest
+    assert m["generator_version"] == rdm.__version__
+    assert (link / "planar3.h").is_file() and (link / "planar3.c").is_file()
+    fk = m["functions"]["inverse_dynamics"]
+    assert fk["symbol"] == "planar3_inverse_dynamics"
+    assert fk["inputs"] == [["q", 3], ["qd", 3], ["qdd", 3], ["wrench", 6]]
+    assert fk["ops"]["total"] == fk["ops"]["add"] + fk["ops"]["mul"] > 0
+    header = (link / "planar3.h").read_text()
+    assert "void planar3_inverse_dynamics(const double *q, const double *qd, const double *qdd, " \
+           "const double *wrench, double *tau);" in header
+
+
+def test_second_generate_does_no_work(built, monkeypatch):
+    model, out, d = built
+    monkeypatch.setattr(gen, "derive", lambda *a: pytest.fail("derivation re-run for an unchanged robot"))
+    monkeypatch.setattr(gen.build, "compile_module", lambda *a: pytest.fail("recompiled"))
+    assert gen.generate(model, out=out, quiet=True) == d
+
+
+def test_interrupted_generation_leaves_nothing_importable(tmp_path, monkeypatch):
+    model = load_model(PLANAR)
+
+    def boom(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(gen.build, "compile_module", boom)
+    with pytest.raises(KeyboardInterrupt):
+        gen.generate(model, out=tmp_path, quiet=True)
+    assert not (tmp_path / "planar3").exists()
+    leftovers = list((tmp_path / ".builds").iterdir())
+    assert leftovers == [], leftovers
+    assert not gen.is_complete(gen.build_dir(model, "casadi", tmp_path))
+
+
+def test_loader_shapes_and_fast_path(built):
+    model, out, d = built
+    r = rdm.load(PLANAR, out=out)
+    q, qd = np.array([0.1, -0.2, 0.3]), np.array([0.5, 0.1, -0.4])
+    M = r.mass_matrix(q)
+    assert M.shape == (3, 3)
+    p, R = r.forward_kinematics(q)
+    assert p.shape == (3,) and R.shape == (3, 3)
+    assert r.jacobian(q).shape == (6, 3)
+    Mo = np.empty((3, 3))
+    assert r.mass_matrix(q, out=Mo) is Mo and np.array_equal(Mo, M)
+    outs = (np.empty(3), np.empty((3, 3)), np.empty((6, 3)), np.empty(6))
+    res = r.pose_jacobian_jdot(q, qd, out=outs)
+    assert all(a is b for a, b in zip(res, outs))
+    assert np.array_equal(r.inverse_dynamics(q, qd, q), r.inverse_dynamics(q, qd, q, np.zeros(6)))
+    with pytest.raises(RdmInputError, match=r"mass_matrix\(q\): expected shape \(3,\)"):
+        r.mass_matrix(np.zeros(4))
+    with pytest.raises(RdmInputError, match="out=M"):
+        r.mass_matrix(q, out=np.empty((3, 3), dtype=np.float32))
