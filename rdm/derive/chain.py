@@ -86,3 +86,51 @@ def chain(model: RobotModel) -> Chain:
         tool_R = R @ tool_R
     return Chain(model.name, tuple(joints), tuple(model.gravity), tuple(map(float, tool_p)),
                  tuple(tuple(float(_clean(x)) for x in row) for row in tool_R))
+
+
+def _transport(R, P, mass, ms, J):
+    """(M, MS, J) of a body given about a frame, re-expressed about a frame in which that frame has
+    rotation R and origin P (linear in the parameters, so it applies to parameter parts too)."""
+    s = R @ ms
+    Jr = R @ J @ R.T
+    Jt = Jr + mass * (P @ P * np.eye(3) - np.outer(P, P)) + 2 * (P @ s) * np.eye(3) - np.outer(P, s) - np.outer(s, P)
+    return mass, s + mass * P, Jt
+
+
+def base_parameters(ch: Chain) -> Chain:
+    """Regroup the inertial parameters (Khalil & Kleinfinger's base parameters, found numerically).
+
+    For a revolute joint j > 1 the part of link j that is invariant under its own rotation -- the mass
+    M_j, the first moment MZ_j on the axis and the axisymmetric inertia diag(YY_j, YY_j, 0) -- moves
+    rigidly with link j-1, so it is transported into link j-1 (leaving M_j = MZ_j = YY_j = 0, XX_j -> XX_j
+    - YY_j). For a prismatic joint, link j's rotational inertia moves to link j-1. The dynamics are
+    unchanged for every q, qd, qdd; the recursions do less work because the vanished parameters are
+    exact zeros. Processed from the tip down, so grouped parameters keep travelling towards the base.
+    """
+    js = list(ch.joints)
+    par = [[jt.mass, np.array(jt.ms, float), np.array(jt.j, float)] for jt in js]
+    for j in range(len(js) - 1, 0, -1):
+        jt = js[j]
+        m, ms, J = par[j]
+        R = _rx(jt.alpha)
+        if jt.revolute:          # the part is invariant under Rz(q_j): transport with Rx(alpha), P_j
+            P = np.array([jt.a, -jt.sa * jt.d, jt.ca * jt.d])
+            part = (m, np.array([0.0, 0.0, ms[2]]), np.diag([J[1, 1], J[1, 1], 0.0]))
+            par[j] = [0.0, np.array([ms[0], ms[1], 0.0]),
+                      np.array([[J[0, 0] - J[1, 1], J[0, 1], J[0, 2]], [J[1, 0], 0.0, J[1, 2]], [J[2, 0], J[2, 1], J[2, 2]]])]
+        else:                    # a couple moves with the parent's rotation only
+            c, s = _clean(math.cos(jt.theta)), _clean(math.sin(jt.theta))
+            R = R @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+            P = np.zeros(3)
+            part = (0.0, np.zeros(3), J)
+            par[j] = [m, ms, np.zeros((3, 3))]
+        dm, dms, dJ = _transport(R, P, *part)
+        par[j - 1][0] += dm
+        par[j - 1][1] = par[j - 1][1] + dms
+        par[j - 1][2] = par[j - 1][2] + dJ
+    new = []
+    for jt, (m, ms, J) in zip(js, par):
+        J = 0.5 * (J + J.T)
+        new.append(Joint(jt.alpha, jt.a, jt.d, jt.theta, jt.revolute, float(m), tuple(float(_clean(x)) for x in ms),
+                         tuple(tuple(float(_clean(x)) for x in row) for row in J), jt.armature, jt.ca, jt.sa))
+    return Chain(ch.name, tuple(new), ch.gravity, ch.tool_p, ch.tool_R)

@@ -10,29 +10,53 @@ entered as the load of the last link, so one recursion gives tau = M qdd + C qd 
 from __future__ import annotations
 
 from .algebra import add, cross, dot, is_zero, matvec, mul, neg, sub, var_mat, var_vec, vadd, vneg, vscale, vsub
-from .chain import Chain
-from .kinematics import JointTrig, frames, origin, to_child, to_parent
+from .chain import Chain, base_parameters
+from .kinematics import JointTrig, frames, origin, rx_vec, rz_vec, to_child, to_parent
 
 
 def _jmul(J, w):
     return matvec(J, w)
 
 
+def _u_matrix(B, w, wd):
+    """Khalil's U = [wd]x + [w]x[w]x, so that wd x P + w x (w x P) = U P for every P."""
+    xx, yy, zz = mul(w[0], w[0]), mul(w[1], w[1]), mul(w[2], w[2])
+    xy, xz, yz = mul(w[0], w[1]), mul(w[0], w[2]), mul(w[1], w[2])
+    return var_mat(B, [[neg(add(yy, zz)), sub(xy, wd[2]), add(xz, wd[1])],
+                       [add(xy, wd[2]), neg(add(xx, zz)), sub(yz, wd[0])],
+                       [sub(xz, wd[1]), add(yz, wd[0]), neg(add(xx, yy))]])
+
+
+def p_mid(jt, d):
+    """^{i-1}P_i in the parent frame turned by the twist, Rx(alpha)^T ^{i-1}P_i = [a, 0, d]."""
+    return [jt.a, 0.0, d]
+
+
+def to_parent_wrench(B, jt, c, s, d, f, n):
+    """Force and moment about O_i (frame i) -> frame i-1, moment about O_{i-1}. Rz first, then the
+    offset [a, 0, d] in the twisted parent frame, then the constant Rx(alpha)."""
+    f1 = var_vec(B, rz_vec(c, s, f))
+    n1 = vadd(rz_vec(c, s, n), cross(p_mid(jt, d), f1))
+    return var_vec(B, rx_vec(jt, f1)), var_vec(B, rx_vec(jt, n1))
+
+
 def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=None):
-    """Recursive Newton-Euler. Any of qd, qdd, wrench may be None (zero); gravity toggles -g at the
-    base. wrench = [f; n] exerted by the robot on the environment at the tool point, base axes.
-    Returns the joint forces (without armature)."""
+    """Recursive Newton-Euler on the base inertial parameters. Any of qd, qdd, wrench may be None
+    (zero); gravity toggles -g at the base. wrench = [f; n] exerted by the robot on the environment at
+    the tool point, base axes. Returns the joint forces (without armature)."""
+    ch = base_parameters(ch)
     n = ch.n
     w = [0.0, 0.0, 0.0]
     wd = [0.0, 0.0, 0.0]
     vd = vneg(list(ch.gravity)) if gravity else [0.0, 0.0, 0.0]
+    U = [[0.0] * 3 for _ in range(3)]
     fe = list(wrench[:3]) if wrench is not None else None
     ne = list(wrench[3:]) if wrench is not None else None
     F, N = [], []
     for i, jt in enumerate(ch.joints):
         c, s = trig.c[i], trig.s[i]
         P = origin(jt, trig.d[i])
-        vd = to_child(jt, c, s, vadd(vd, cross(wd, P), cross(w, cross(w, P))))
+        vd = var_vec(B, to_child(jt, c, s, vadd(vd, matvec(U, P))))
         w_in = to_child(jt, c, s, w)
         wd = to_child(jt, c, s, wd)
         dq = qd[i] if qd is not None else 0.0
@@ -44,24 +68,21 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
             w = w_in
             vd = [add(vd[0], mul(2.0, mul(w[1], dq))), sub(vd[1], mul(2.0, mul(w[0], dq))), add(vd[2], ddq)]
         w, wd, vd = var_vec(B, w), var_vec(B, wd), var_vec(B, vd)
+        U = _u_matrix(B, w, wd)
         if fe is not None:                       # rotate the tool wrench down the chain to frame {n}
             fe = var_vec(B, to_child(jt, c, s, fe))
             ne = var_vec(B, to_child(jt, c, s, ne))
         ms, J = list(jt.ms), [list(r) for r in jt.j]
-        # F_i = m vd + wd x MS + w x (w x MS);  N_i = J wd + w x (J w) + MS x vd
-        Fi = vadd(vscale(jt.mass, vd), cross(wd, ms), cross(w, cross(w, ms)))
-        Ni = vadd(_jmul(J, wd), cross(w, _jmul(J, w)), cross(ms, vd))
+        # F_i = m vd + U MS;  N_i = J wd + w x (J w) + MS x vd
+        Fi = vadd(vscale(jt.mass, vd), matvec(U, ms))
+        Ni = vadd(_jmul(J, wd), cross(w, var_vec(B, _jmul(J, w))), cross(ms, vd))
         F.append(var_vec(B, Fi))
         N.append(var_vec(B, Ni))
     # backward recursion: f_i = F_i + R f_{i+1},  n_i = N_i + R n_{i+1} + P_{i+1} x R f_{i+1}
+    f, nn = F[-1], N[-1]
     if fe is not None:
-        f_next = fe
-        n_next = vadd(ne, cross(list(ch.tool_p), fe))
-        f_next, n_next = var_vec(B, f_next), var_vec(B, n_next)
-        f = vadd(F[-1], f_next)
-        nn = vadd(N[-1], n_next)
-    else:
-        f, nn = F[-1], N[-1]
+        f = vadd(f, fe)
+        nn = vadd(nn, ne, cross(list(ch.tool_p), fe))
     tau = [None] * n
     for i in range(n - 1, -1, -1):
         jt = ch.joints[i]
@@ -69,24 +90,39 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
         tau[i] = nn[2] if jt.revolute else f[2]
         if i == 0:
             break
-        c, s = trig.c[i], trig.s[i]
-        Rf = to_parent(jt, c, s, f)
-        Rn = to_parent(jt, c, s, nn)
-        P = origin(jt, trig.d[i])
+        Rf, Rn = to_parent_wrench(B, jt, trig.c[i], trig.s[i], trig.d[i], f, nn)
         f = vadd(F[i - 1], Rf)
-        nn = vadd(N[i - 1], Rn, cross(P, Rf))
+        nn = vadd(N[i - 1], Rn)
     return tau
 
 
-def _skew_mul(P, Q):
-    """[P]x [Q]x as a 3x3 matrix (= Q P^T - (P.Q) I)."""
-    pq = dot(P, Q)
-    return [[sub(mul(Q[i], P[j]), pq) if i == j else mul(Q[i], P[j]) for j in range(3)] for i in range(3)]
+def _sym(xx, yy, zz, xy, xz, yz):
+    return [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]
+
+
+def _rot_sym_plane(B, J, i, j, k, c, s, c2, s2):
+    """R J R^T for a rotation by (c, s) in the (i, j) plane (k the axis), symmetric result built
+    from its six distinct entries; c2, s2 = cos, sin of the double angle."""
+    tot = add(J[i][i], J[j][j])
+    hd = mul(0.5, sub(J[i][i], J[j][j]))
+    ii = B.var(sub(add(mul(0.5, tot), mul(hd, c2)), mul(J[i][j], s2)))
+    jj = sub(tot, ii)
+    ij = add(mul(hd, s2), mul(J[i][j], c2))
+    ik = sub(mul(c, J[i][k]), mul(s, J[j][k]))
+    jk = add(mul(s, J[i][k]), mul(c, J[j][k]))
+    out = [[None] * 3 for _ in range(3)]
+    out[i][i], out[j][j], out[k][k] = ii, jj, J[k][k]
+    out[i][j] = out[j][i] = ij
+    out[i][k] = out[k][i] = ik
+    out[j][k] = out[k][j] = jk
+    return [[B.var(x) for x in row] for row in out]
 
 
 def mass_matrix(ch: Chain, B, trig: JointTrig):
-    """Composite-rigid-body algorithm (the thesis' inertia matrix): composite mass, first moment and
-    inertia of links i..n about O_i, then each column propagated down the chain."""
+    """Composite-rigid-body algorithm (the thesis' inertia matrix) on the base parameters: composite
+    mass, first moment and inertia of links i..n about O_i, then each column propagated down the chain,
+    every step in the twisted parent frame (Rz, then the offset [a, 0, d], then the constant Rx)."""
+    ch = base_parameters(ch)
     n = ch.n
     Mc = [jt.mass for jt in ch.joints]
     MS = [list(jt.ms) for jt in ch.joints]
@@ -94,21 +130,28 @@ def mass_matrix(ch: Chain, B, trig: JointTrig):
     for i in range(n - 1, 0, -1):
         jt = ch.joints[i]
         c, s = trig.c[i], trig.s[i]
-        P = origin(jt, trig.d[i])
         m = Mc[i]
-        sR = var_vec(B, to_parent(jt, c, s, MS[i]))                       # R MS_j
-        # R J R^T, as R (R J)^T
-        RJ = [to_parent(jt, c, s, [Jc[i][0][k], Jc[i][1][k], Jc[i][2][k]]) for k in range(3)]  # columns of R J
-        RJ = [[RJ[k][r] for k in range(3)] for r in range(3)]
-        RJRt = [to_parent(jt, c, s, RJ[r]) for r in range(3)]              # rows of (R J) R^T
-        A = _skew_mul(P, sR)
-        Bm = _skew_mul(sR, P)
-        PP = _skew_mul(P, P)
-        Jn = [[sub(sub(add(Jc[i - 1][r][k], RJRt[r][k]), add(A[r][k], Bm[r][k])), mul(m, PP[r][k]))
-               for k in range(3)] for r in range(3)]
-        Jc[i - 1] = var_mat(B, Jn)
-        MS[i - 1] = var_vec(B, vadd(MS[i - 1], sR, vscale(m, P)))
-        Mc[i - 1] = Mc[i - 1] + m
+        a, d = jt.a, trig.d[i]
+        sp = var_vec(B, rz_vec(c, s, MS[i]))                                     # Rz MS_i
+        c2 = B.var(sub(mul(c, c), mul(s, s)))
+        s2 = B.var(mul(2.0, mul(s, c)))
+        Jz = _rot_sym_plane(B, Jc[i], 0, 1, 2, c, s, c2, s2)
+        # parallel-axis terms with P' = [a, 0, d]: m(|P|^2 I - P P^T) + 2(P.s)I - P s^T - s P^T
+        ps = add(mul(a, sp[0]), mul(d, sp[2]))
+        pa = _sym(add(mul(m, mul(d, d)), mul(2.0, mul(d, sp[2]))),
+                  add(mul(m, add(mul(a, a), mul(d, d))), mul(2.0, ps)),
+                  add(mul(m, mul(a, a)), mul(2.0, mul(a, sp[0]))),
+                  neg(mul(a, sp[1])),
+                  neg(add(mul(m, mul(a, d)), add(mul(a, sp[2]), mul(d, sp[0])))),
+                  neg(mul(d, sp[1])))
+        Jm = [[add(Jz[r][k], pa[r][k]) for k in range(3)] for r in range(3)]
+        Jm = _sym(*[B.var(Jm[r][k]) for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
+        Jx = _rot_sym_plane(B, Jm, 1, 2, 0, jt.ca, jt.sa, jt.ca * jt.ca - jt.sa * jt.sa, 2 * jt.sa * jt.ca)
+        Jc[i - 1] = _sym(*[B.var(add(Jc[i - 1][r][k], Jx[r][k]))
+                           for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
+        msp = [add(sp[0], mul(m, a)), sp[1], add(sp[2], mul(m, d))]
+        MS[i - 1] = var_vec(B, vadd(MS[i - 1], rx_vec(jt, msp)))
+        Mc[i - 1] = add(Mc[i - 1], m)
     M = [[0.0] * n for _ in range(n)]
     for j in range(n):
         jt = ch.joints[j]
@@ -122,10 +165,7 @@ def mass_matrix(ch: Chain, B, trig: JointTrig):
             M[j][j] = add(f[2], jt.armature)
         for i in range(j, 0, -1):
             ji = ch.joints[i]
-            c, s = trig.c[i], trig.s[i]
-            Rf = to_parent(ji, c, s, f)
-            nn = var_vec(B, vadd(to_parent(ji, c, s, nn), cross(origin(ji, trig.d[i]), Rf)))
-            f = var_vec(B, Rf)
+            f, nn = to_parent_wrench(B, ji, trig.c[i], trig.s[i], trig.d[i], f, nn)
             M[i - 1][j] = nn[2] if ch.joints[i - 1].revolute else f[2]
             M[j][i - 1] = M[i - 1][j]
     return M

@@ -1,0 +1,104 @@
+"""Paths, compiler flags, subprocess and progress helpers shared by the benchmark modules."""
+from __future__ import annotations
+
+import hashlib
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import sysconfig
+import time
+from pathlib import Path
+
+BENCH = Path(__file__).resolve().parent
+ROOT = BENCH.parent
+BUILD = Path(os.environ.get("RDM_BENCH_BUILD", BENCH / "build"))
+CC = os.environ.get("CC", "gcc")
+CXX = os.environ.get("CXX", "g++")
+OPT = ["-O3", "-march=native"]            # the same for rdm, naive CasADi and Pinocchio
+_T0 = time.perf_counter()
+
+
+def log(msg: str):
+    print(f"[bench {time.perf_counter() - _T0:7.1f} s] {msg}", file=sys.stderr, flush=True)
+
+
+def run(cmd, timeout=None, cwd=None, check=True) -> subprocess.CompletedProcess:
+    p = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, timeout=timeout, cwd=cwd)
+    if check and p.returncode != 0:
+        raise RuntimeError(f"command failed ({p.returncode}): {' '.join(map(str, cmd))}\n{p.stderr[-4000:]}")
+    return p
+
+
+def compiler_version(cc: str = CC) -> str:
+    try:
+        return run([cc, "--version"]).stdout.splitlines()[0].strip()
+    except Exception as e:  # pragma: no cover
+        return f"{cc}: unknown ({e})"
+
+
+def digest(*parts) -> str:
+    h = hashlib.sha256()
+    for p in parts:
+        h.update(p if isinstance(p, bytes) else str(p).encode())
+        h.update(b"\0")
+    return h.hexdigest()[:16]
+
+
+def compile_c(sources, exe: Path, extra=()) -> float:
+    """Compile C sources to `exe` with OPT, each source its own object (no cross-TU inlining, so a
+    generated kernel is called as a library user calls it). Returns wall seconds."""
+    exe = Path(exe)
+    exe.parent.mkdir(parents=True, exist_ok=True)
+    t = time.perf_counter()
+    objs = []
+    for s in sources:
+        o = exe.parent / (Path(s).stem + ".o")
+        run([CC, *OPT, "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-c", s, "-o", o, *extra])
+        objs.append(o)
+    run([CC, *OPT, *objs, "-o", exe, "-lm"])
+    for o in objs:
+        o.unlink()
+    return time.perf_counter() - t
+
+
+def site_include() -> Path:
+    """<venv>/lib/pythonX.Y/site-packages/cmeel.prefix/include (Pinocchio, Eigen, boost headers)."""
+    for base in (sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]):
+        p = Path(base) / "cmeel.prefix" / "include"
+        if (p / "pinocchio").is_dir():
+            return p
+    raise FileNotFoundError("cmeel.prefix/include/pinocchio not found: pip install pin cmeel-eigen")
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def cpu_flags() -> set:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("flags"):
+                return set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return set()
+
+
+def machine() -> dict:
+    flags = cpu_flags()
+    simd = [f for f in ("avx512f", "avx2", "fma", "avx") if f in flags]
+    return {"cpu": cpu_model(), "cores": os.cpu_count(), "simd": simd, "kernel": platform.release(),
+            "python": platform.python_version(), "cc": compiler_version(CC), "cxx": compiler_version(CXX),
+            "flags": " ".join(OPT)}
+
+
+def have(tool: str) -> bool:
+    return shutil.which(tool) is not None

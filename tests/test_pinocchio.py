@@ -1,0 +1,98 @@
+"""Cross-check against Pinocchio on a model built independently from the RobotModel (reference.py)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import reference as ref
+from conftest import get_robot, random_states, rel_err
+
+pin = pytest.importorskip("pinocchio")
+TOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def pin_models():
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            m = get_robot(name, "casadi").model
+            pm = ref.pinocchio_model(m)
+            cache[name] = (pm, pm.createData(), pm.getFrameId("tool"))
+        return cache[name]
+    return get
+
+
+def _check(name, what, got, want, tol=TOL):
+    e = rel_err(got, want)
+    assert e < tol, f"{name}: {what} differs from Pinocchio by {e:.3e} (relative)\nrdm:\n{got}\npinocchio:\n{want}"
+
+
+def test_pinocchio_reference_model_matches_numpy_fk(robot_name, pin_models):
+    """Sanity of the Pinocchio model itself: its link frames equal the numpy DH link frames."""
+    m = get_robot(robot_name, "casadi").model
+    pm, pd, _ = pin_models(robot_name)
+    for q, *_ in random_states(m, 3):
+        pin.forwardKinematics(pm, pd, q)
+        pin.updateFramePlacements(pm, pd)
+        for i, T in enumerate(ref.link_frames(m, q)):
+            X = pd.oMf[pm.getFrameId(f"link{i + 1}")]
+            assert np.allclose(X.homogeneous, T, atol=1e-12), f"{robot_name}: pinocchio frame link{i + 1} != DH frame"
+
+
+def test_against_pinocchio(robot, pin_models):
+    m = robot.model
+    pm, pd, tool = pin_models(m.name)
+    assert pm.nq == m.dof
+    for q, qd, qdd, F in random_states(m, 6, seed=3):
+        pin.forwardKinematics(pm, pd, q)
+        pin.updateFramePlacements(pm, pd)
+        X = pd.oMf[tool]
+        p, R = robot.forward_kinematics(q)
+        _check(m.name, "FK position", p, X.translation)
+        _check(m.name, "FK rotation", R, X.rotation)
+
+        pin.computeJointJacobians(pm, pd, q)
+        pin.updateFramePlacements(pm, pd)
+        Jp = pin.getFrameJacobian(pm, pd, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)   # rows [v; w]
+        J = robot.jacobian(q)
+        _check(m.name, "Jacobian", J, Jp)
+
+        Mp = pin.crba(pm, pd, q)
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        _check(m.name, "mass matrix (incl. armature)", robot.mass_matrix(q), Mp)
+
+        G = pin.computeGeneralizedGravity(pm, pd, q).copy()
+        _check(m.name, "gravity", robot.gravity(q), G)
+
+        nle = pin.nonLinearEffects(pm, pd, q, qd).copy()
+        _check(m.name, "Coriolis C qd", robot.coriolis(q, qd), nle - G)
+        _check(m.name, "bias forces", robot.bias_forces(q, qd, F), nle + Jp.T @ F)
+
+        tau_p = pin.rnea(pm, pd, q, qd, qdd).copy() + Jp.T @ F        # rnea includes the armature
+        _check(m.name, "inverse dynamics", robot.inverse_dynamics(q, qd, qdd, F), tau_p)
+
+        qdd_p = pin.aba(pm, pd, q, qd, robot.inverse_dynamics(q, qd, qdd, F) - Jp.T @ F).copy()
+        _check(m.name, "forward dynamics (vs aba)", robot.forward_dynamics(q, qd, tau_p, F), qdd_p)
+
+        # J-dot q-dot: classical acceleration of the tool point at qdd = 0
+        pin.forwardKinematics(pm, pd, q, qd, np.zeros(m.dof))
+        pin.updateFramePlacements(pm, pd)
+        acc = pin.getFrameClassicalAcceleration(pm, pd, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        _check(m.name, "J-dot q-dot", robot.jacobian_dot_qd(q, qd), np.concatenate([acc.linear, acc.angular]))
+
+
+def test_pinocchio_rnea_includes_armature(pin_models):
+    """Guards the reference: Pinocchio's rnea/crba must include model.armature, else the comparison above
+    would be against the wrong quantity."""
+    pm, pd, _ = pin_models("rediestro")
+    q = np.zeros(pm.nq)
+    e = np.zeros(pm.nq)
+    e[0] = 1.0
+    tau_a = pin.rnea(pm, pd, q, np.zeros(pm.nq), e).copy()
+    arm = pm.armature.copy()
+    pm.armature = np.zeros(pm.nq)
+    tau_0 = pin.rnea(pm, pd, q, np.zeros(pm.nq), e).copy()
+    pm.armature = arm
+    assert abs(tau_a[0] - tau_0[0] - arm[0]) < 1e-12
