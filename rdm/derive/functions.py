@@ -8,7 +8,7 @@ from typing import Callable
 from .algebra import add, mul, var_vec, vsub
 from .chain import Chain
 from .dynamics import cholesky_solve, coriolis_matrix, gravity, mass_matrix, rnea
-from .kinematics import JointTrig, acceleration_bias, frames, jacobian_columns
+from .kinematics import JointTrig, frames, jacobian_columns, jacobian_dot_qd
 from .orientation import angle_axis_rates
 
 
@@ -36,7 +36,7 @@ def _jac_rows(Jv, Jw):
     return [[Jv[j][r] for j in range(n)] for r in range(3)] + [[Jw[j][r] for j in range(n)] for r in range(3)]
 
 
-def _pose(ch, B, q, qd=None):
+def _pose(ch, B, q):
     trig = JointTrig(ch, B, q)
     Rs, ps, Rt, pt = frames(ch, B, trig)
     return trig, Rs, ps, Rt, pt
@@ -52,22 +52,15 @@ def d_jacobian(ch, B, q):
     return [_flat(_jac_rows(*jacobian_columns(ch, Rs, ps, pt)))]
 
 
-def _jdot(ch, B, trig, Rs, qd):
-    a_lin, a_ang = acceleration_bias(ch, B, trig, qd)
-    R = Rs[-1]
-    from .algebra import matvec
-    return matvec(R, a_lin) + matvec(R, a_ang)
-
-
 def d_jdot(ch, B, q, qd):
-    trig, Rs, _, _, _ = _pose(ch, B, q)
-    return [_jdot(ch, B, trig, Rs, qd)]
+    _, Rs, ps, _, pt = _pose(ch, B, q)
+    return [jacobian_dot_qd(ch, *jacobian_columns(ch, Rs, ps, pt), qd)]
 
 
 def d_pose_jac_jdot(ch, B, q, qd):
-    trig, Rs, ps, Rt, pt = _pose(ch, B, q)
-    J = _flat(_jac_rows(*jacobian_columns(ch, Rs, ps, pt)))
-    return [pt, _flat(Rt), J, _jdot(ch, B, trig, Rs, qd)]
+    _, Rs, ps, Rt, pt = _pose(ch, B, q)
+    Jv, Jw = jacobian_columns(ch, Rs, ps, pt)
+    return [pt, _flat(Rt), _flat(_jac_rows(Jv, Jw)), jacobian_dot_qd(ch, Jv, Jw, qd)]
 
 
 def _armature(ch, tau, qdd):

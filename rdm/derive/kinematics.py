@@ -93,11 +93,12 @@ def frames(ch: Chain, B, trig: JointTrig):
     p = [0.0, 0.0, 0.0]
     Rs, ps = [], []
     for i, jt in enumerate(ch.joints):
-        p = var_vec(B, vadd(p, matvec(R, origin(jt, trig.d[i]))))
         cols = [[R[r][k] for r in range(3)] for k in range(3)]
         ca, sa = jt.ca, jt.sa
         c1 = [add(mul(ca, x), mul(sa, y)) for x, y in zip(cols[1], cols[2])]
-        c2 = [sub(mul(ca, y), mul(sa, x)) for x, y in zip(cols[1], cols[2])]
+        c2 = var_vec(B, [sub(mul(ca, y), mul(sa, x)) for x, y in zip(cols[1], cols[2])])
+        # o_i = o_{i-1} + R_{i-1} Rx(alpha) [a, 0, d]: the twisted frame's x and z columns
+        p = var_vec(B, vadd(p, [mul(jt.a, x) for x in cols[0]], [mul(trig.d[i], x) for x in c2]))
         c, s = trig.c[i], trig.s[i]
         c0n = [add(mul(c, x), mul(s, y)) for x, y in zip(cols[0], c1)]
         c1n = [sub(mul(c, y), mul(s, x)) for x, y in zip(cols[0], c1)]
@@ -124,31 +125,21 @@ def jacobian_columns(ch: Chain, Rs, ps, pt):
     return Jv, Jw
 
 
-def acceleration_bias(ch: Chain, B, trig: JointTrig, qd):
-    """J-dot q-dot of the tool, in the last joint frame (5.2.8-5.2.10): the forward acceleration
-    recursion with q-ddot = 0 and no gravity. Returns (a_lin, a_ang) in frame {n}."""
+def jacobian_dot_qd(ch: Chain, Jv, Jw, qd):
+    """J-dot q-dot (5.2.8), base axes, from the Jacobian columns.
+
+    The thesis obtains it from the forward acceleration recursion at qdd = 0 (5.2.10-5.2.11). Written
+    with u_k = Jv_k qd_k, w_k = Jw_k qd_k and omega_k = sum_{m<=k} w_m, that recursion collapses (by
+    the Jacobi identity) to  a_lin = sum_k (omega_{k-1} + omega_k) x u_k,  a_ang = sum_k omega_{k-1} x w_k,
+    for revolute and prismatic joints alike, which needs no further rotations."""
     w = [0.0, 0.0, 0.0]
-    wd = [0.0, 0.0, 0.0]
-    vd = [0.0, 0.0, 0.0]
-    for i, jt in enumerate(ch.joints):
-        c, s = trig.c[i], trig.s[i]
-        P = origin(jt, trig.d[i])
-        # parent-frame terms: vd + wd x P + w x (w x P)
-        vd_p = vadd(vd, cross(wd, P), cross(w, cross(w, P)))
-        vd = to_child(jt, c, s, vd_p)
-        w_in = to_child(jt, c, s, w)
-        wd = to_child(jt, c, s, wd)
-        if jt.revolute:
-            wd = [add(wd[0], mul(w_in[1], qd[i])), sub(wd[1], mul(w_in[0], qd[i])), wd[2]]   # w x qd z
-            w = [w_in[0], w_in[1], add(w_in[2], qd[i])]
-        else:
-            w = w_in
-            vd = [add(vd[0], mul(2.0, mul(w[1], qd[i]))), sub(vd[1], mul(2.0, mul(w[0], qd[i]))), vd[2]]
-        w, wd, vd = var_vec(B, w), var_vec(B, wd), var_vec(B, vd)
-    P = list(ch.tool_p)
-    a_lin = vadd(vd, cross(wd, P), cross(w, cross(w, P)))
-    return var_vec(B, a_lin), wd
-
-
-def rotate_to_base(R, v):
-    return matvec(R, v)
+    a_lin = [0.0, 0.0, 0.0]
+    a_ang = [0.0, 0.0, 0.0]
+    for k, jt in enumerate(ch.joints):
+        u = [mul(qd[k], x) for x in Jv[k]]
+        wk = [mul(qd[k], x) for x in Jw[k]]
+        w_next = vadd(w, wk)
+        a_lin = vadd(a_lin, cross(vadd(w, w_next), u))
+        a_ang = vadd(a_ang, cross(w, wk))
+        w = w_next
+    return a_lin + a_ang

@@ -16,7 +16,7 @@ import math
 from .algebra import add, cross, dot, mul, sub, var_vec, vadd, vscale
 
 S_SERIES = 0.25      # below s = t^2 = 0.25 use the series
-N_TERMS = 10         # truncation error < 1e-19 for s < 0.25
+N_TERMS = 8          # relative truncation error < 1e-17 for s < 0.25
 
 
 def _series(B, s, coeffs):
