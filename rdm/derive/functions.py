@@ -54,13 +54,13 @@ def d_jacobian(ch, B, q):
 
 def d_jdot(ch, B, q, qd):
     _, Rs, ps, _, pt = _pose(ch, B, q)
-    return [jacobian_dot_qd(ch, *jacobian_columns(ch, Rs, ps, pt), qd)]
+    return [jacobian_dot_qd(ch, B, *jacobian_columns(ch, Rs, ps, pt), qd)]
 
 
 def d_pose_jac_jdot(ch, B, q, qd):
     _, Rs, ps, Rt, pt = _pose(ch, B, q)
     Jv, Jw = jacobian_columns(ch, Rs, ps, pt)
-    return [pt, _flat(Rt), _flat(_jac_rows(Jv, Jw)), jacobian_dot_qd(ch, Jv, Jw, qd)]
+    return [pt, _flat(Rt), _flat(_jac_rows(Jv, Jw)), jacobian_dot_qd(ch, B, Jv, Jw, qd)]
 
 
 def _armature(ch, tau, qdd):
@@ -174,7 +174,8 @@ def derive(spec: Spec, ch: Chain, B):
     """Run one derivation on a back-end and return what it lowers to (IR, or values for 'numeric')."""
     ins = spec.inputs(ch.n)
     syms = [B.inputs(name, size) for name, size, _ in ins]
-    outs = spec.derive(ch, B, *syms)
+    with B.context():
+        outs = spec.derive(ch, B, *syms)
     onames = spec.outputs(ch.n)
     return B.lower(f"{ch.name}_{spec.name}", [(n, s, d) for (n, _, d), s in zip(ins, syms)],
                    [(n, v, d) for (n, _, d), v in zip(onames, outs)], spec.doc)

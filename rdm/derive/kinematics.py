@@ -125,7 +125,7 @@ def jacobian_columns(ch: Chain, Rs, ps, pt):
     return Jv, Jw
 
 
-def jacobian_dot_qd(ch: Chain, Jv, Jw, qd):
+def jacobian_dot_qd(ch: Chain, B, Jv, Jw, qd):
     """J-dot q-dot (5.2.8), base axes, from the Jacobian columns.
 
     The thesis obtains it from the forward acceleration recursion at qdd = 0 (5.2.10-5.2.11). Written
@@ -136,10 +136,10 @@ def jacobian_dot_qd(ch: Chain, Jv, Jw, qd):
     a_lin = [0.0, 0.0, 0.0]
     a_ang = [0.0, 0.0, 0.0]
     for k, jt in enumerate(ch.joints):
-        u = [mul(qd[k], x) for x in Jv[k]]
-        wk = [mul(qd[k], x) for x in Jw[k]]
-        w_next = vadd(w, wk)
-        a_lin = vadd(a_lin, cross(vadd(w, w_next), u))
-        a_ang = vadd(a_ang, cross(w, wk))
+        u = var_vec(B, [mul(qd[k], x) for x in Jv[k]])
+        wk = var_vec(B, [mul(qd[k], x) for x in Jw[k]])
+        w_next = var_vec(B, vadd(w, wk))
+        a_lin = var_vec(B, vadd(a_lin, cross(var_vec(B, vadd(w, w_next)), u)))
+        a_ang = var_vec(B, vadd(a_ang, cross(w, wk)))
         w = w_next
     return a_lin + a_ang

@@ -1,7 +1,7 @@
 """Symbolic back-ends behind one tiny interface, so each derivation is written once.
 
 A back-end provides: ``inputs(name, n)``, ``sin``, ``cos``, ``sqrt``, ``var(x)`` (name an
-intermediate result: Khalil's "intermediate variable"), ``select_lt(l, r, a, b)`` (``l < r ? a : b``)
+intermediate result: Khalil's "intermediate variable"), ``select_lt(l, r, a, b)`` (``l < r ? a : b``), ``context()`` (entered around a derivation)
 and ``lower(name, inputs, outputs, doc)`` which applies the engine's own common-subexpression
 elimination and lowers the result into `rdm.ir.Function`. Python floats pass through every derivation
 untouched, so constants are folded in double precision before an engine sees them.

@@ -3,6 +3,7 @@ SXFunction's instruction list is read off directly as IR."""
 from __future__ import annotations
 
 import casadi as ca
+from contextlib import nullcontext
 
 from .. import ir
 
@@ -19,6 +20,7 @@ class CasadiBackend:
     def inputs(self, name, n):
         return [ca.SX.sym(f"{name}_{i}") for i in range(n)]
 
+    context = staticmethod(nullcontext)
     sin = staticmethod(ca.sin)
     cos = staticmethod(ca.cos)
     sqrt = staticmethod(ca.sqrt)

@@ -3,6 +3,7 @@ compiled C against. `lower` returns the output values instead of IR."""
 from __future__ import annotations
 
 import math
+from contextlib import nullcontext
 
 
 class NumericBackend:
@@ -17,6 +18,7 @@ class NumericBackend:
             raise ValueError(f"{name}: expected {n} values, got {len(v)}")
         return v
 
+    context = staticmethod(nullcontext)
     sin = staticmethod(math.sin)
     cos = staticmethod(math.cos)
     sqrt = staticmethod(math.sqrt)

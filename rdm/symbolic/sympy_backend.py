@@ -4,6 +4,7 @@ powers to products, sign-carrying coefficients to subtraction)."""
 from __future__ import annotations
 
 import sympy as sp
+from sympy.core.parameters import distribute
 
 from .. import ir
 
@@ -22,6 +23,12 @@ class SympyBackend:
         for i, s in enumerate(syms):
             self._inputs[s] = (arg, i)
         return list(syms)
+
+    @staticmethod
+    def context():
+        """sympy distributes a number over a sum (2*(a+b) -> 2a+2b), which costs an operation per
+        term; the derivation runs with that switched off."""
+        return distribute(False)
 
     sin = staticmethod(sp.sin)
     cos = staticmethod(sp.cos)
