@@ -53,11 +53,6 @@ def casadi_robot(robot_name):
     return get_robot(robot_name, "casadi")
 
 
-@pytest.fixture(scope="session")
-def sympy_robot(robot_name):
-    return get_robot(robot_name, "sympy")
-
-
 def random_q(model, rng):
     """Uniform in the joint limits (revolute limits capped at +-pi)."""
     lo = np.array([max(l.lower, -np.pi) for l in model.links])

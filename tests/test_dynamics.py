@@ -162,7 +162,9 @@ def test_free_motion_conserves_energy(robot):
             x = _rk4(f, x, h)
     E = np.array(Ts) + np.array(Vs)
     scale = max(Ts) + (max(Vs) - min(Vs))
-    assert max(Vs) - min(Vs) > 1e-3 * scale or max(Ts) > 0, "trajectory does not move"
+    moved = np.abs(x[:n] - q0).max()
+    assert moved > 0.05 and max(Vs) - min(Vs) > 1e-2 * scale, \
+        f"{m.name}: trajectory too quiet to test anything (moved {moved:.3g} rad, potential range {max(Vs) - min(Vs):.3g} J)"
     drift = np.abs(E - E[0]).max() / scale
     assert drift < 1e-6, (f"{m.name}/{robot.backend}: energy drift {drift:.3e} of the exchanged energy "
                           f"{scale:.4g} J over 1 s (E0 = {E[0]:.6g} J)")

@@ -80,3 +80,13 @@ def test_loader_shapes_and_fast_path(built):
         r.mass_matrix(np.zeros(4))
     with pytest.raises(RdmInputError, match="out=M"):
         r.mass_matrix(q, out=np.empty((3, 3), dtype=np.float32))
+
+
+def test_sympy_limit_fails_cleanly(tmp_path, monkeypatch):
+    from rdm.symbolic import sympy_backend
+    monkeypatch.setattr(sympy_backend, "TIME_LIMIT_S", 0.05)
+    model = load_model(ROOT / "robots" / "rediestro.yaml")
+    with pytest.raises(RdmInputError, match="sympy could not finish"):
+        gen.generate(model, backend="sympy", out=tmp_path, quiet=True, functions=["mass_matrix"])
+    assert not (tmp_path / "rediestro").exists()
+    assert list((tmp_path / ".builds").iterdir()) == []

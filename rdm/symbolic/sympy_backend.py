@@ -3,16 +3,29 @@ assignment list, and the expression trees are lowered to IR (n-ary Add/Mul to bi
 powers to products, sign-carrying coefficients to subtraction)."""
 from __future__ import annotations
 
+import contextlib
+import os
+import signal
+import threading
+import time
+
 import sympy as sp
 from sympy.core.parameters import distribute
 
 from .. import ir
+from ..errors import RdmInputError
+
+
+TIME_LIMIT_S = float(os.environ.get("RDM_SYMPY_TIME_LIMIT", "300"))
 
 
 class SympyBackend:
+    """Times out (one-line error, not a hang) when a derivation outgrows sympy: past
+    RDM_SYMPY_TIME_LIMIT seconds (default 300) per function."""
     name = "sympy"
 
     def __init__(self):
+        self._t0 = time.perf_counter()
         self._vars = []       # (symbol, expr) in definition order
         self._selects = []    # (placeholder, l, r, a, b)
         self._inputs = {}     # symbol -> (arg, index)
@@ -34,7 +47,14 @@ class SympyBackend:
     cos = staticmethod(sp.cos)
     sqrt = staticmethod(sp.sqrt)
 
+    def _check_time(self, what):
+        if time.perf_counter() - self._t0 > TIME_LIMIT_S:
+            raise RdmInputError("backend", f"sympy could not finish {what} within {TIME_LIMIT_S:g} s "
+                                f"(set RDM_SYMPY_TIME_LIMIT, or use --backend casadi)")
+
     def var(self, x):
+        if len(self._vars) % 256 == 0:
+            self._check_time("the derivation")
         if isinstance(x, (int, float)) or not isinstance(x, sp.Basic) or x.is_Atom:
             return x
         s = sp.Symbol(f"v{len(self._vars)}", real=True)
@@ -51,7 +71,9 @@ class SympyBackend:
         sel_exprs = [sp.sympify(x) for s in self._selects for x in s[1:]]
         var_exprs = [e for _, e in self._vars]
         exprs = var_exprs + out_exprs + sel_exprs
-        repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), order="none")
+        self._check_time(name)
+        with _deadline(TIME_LIMIT_S - (time.perf_counter() - self._t0), name):
+            repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), order="none")
         defs = dict(repl)
         for (s, _), e in zip(self._vars, reduced[:len(var_exprs)]):
             defs[s] = e
@@ -66,6 +88,26 @@ class SympyBackend:
         fn = ir.Function(name, [(n, len(s), d) for n, s, d in inputs], [(n, len(v), d) for n, v, d in outputs],
                          b.nodes, outs, doc)
         return ir.optimise(fn)
+
+
+@contextlib.contextmanager
+def _deadline(seconds, what):
+    """Interrupt a long sympy call (main thread only; elsewhere the periodic checks apply)."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
+        yield
+        return
+
+    def expire(*_):
+        raise RdmInputError("backend", f"sympy could not finish {what} within {TIME_LIMIT_S:g} s "
+                            f"(set RDM_SYMPY_TIME_LIMIT, or use --backend casadi)")
+
+    old = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, max(seconds, 1e-3))
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
 
 
 class _Lowerer:
