@@ -40,13 +40,14 @@ def generator_digest() -> str:
     return h.hexdigest()
 
 
-def build_key(model: RobotModel, backend: str) -> str:
-    h = hashlib.sha256(f"{model.digest}|{backend}|{generator_digest()}".encode())
+def build_key(model: RobotModel, backend: str, functions=None) -> str:
+    names = ",".join(functions) if functions else "all"
+    h = hashlib.sha256(f"{model.digest}|{backend}|{names}|{generator_digest()}".encode())
     return h.hexdigest()[:16]
 
 
-def build_dir(model: RobotModel, backend: str, out: Path) -> Path:
-    return Path(out) / ".builds" / f"{model.name}-{backend}-{build_key(model, backend)}"
+def build_dir(model: RobotModel, backend: str, out: Path, functions=None) -> Path:
+    return Path(out) / ".builds" / f"{model.name}-{backend}-{build_key(model, backend, functions)}"
 
 
 def is_complete(d: Path) -> bool:
@@ -68,10 +69,11 @@ def generate(model: RobotModel, backend: str = "casadi", out: Path = DEFAULT_OUT
              source: str = "", functions=None) -> Path:
     """Generate, compile and publish the module of `model`; returns its build directory.
 
-    A complete build with the same key is reused as is (no work)."""
+    A complete build with the same key is reused as is (no work). `functions` limits the build to
+    some of the API (benchmarks); such a build is keyed apart from the full one."""
     get_backend(backend)            # fail early on an unknown back-end
     out = Path(out)
-    final = build_dir(model, backend, out)
+    final = build_dir(model, backend, out, functions)
     if is_complete(final):
         _publish(out, model.name, final)
         if not quiet:
