@@ -47,44 +47,52 @@ class Robot:
     def _wrap(self, fname, info):
         n = self.n
         cfun = getattr(self.lib, info["symbol"])
-        ffi = self.ffi
+        buf = self.ffi.from_buffer
         ins = [(nm, sz) for nm, sz in info["inputs"]]
         outs = [(nm, sz, _shape(nm, sz, n)) for nm, sz in info["outputs"]]
-        zeros = {nm: np.zeros(sz) for nm, sz in ins if nm in OPTIONAL_ZERO}
-        cast = ffi.cast
-        from_buffer = ffi.from_buffer
+        n_in = len(ins)
+        sizes = [sz for _, sz in ins]
+        defaults = [np.zeros(sz) if nm in OPTIONAL_ZERO else None for nm, sz in ins]
+        n_required = sum(d is None for d in defaults)
+        shapes = [shape for _, _, shape in outs]
         robot = self.name
         single = len(outs) == 1
+        ndarray, f64, empty = np.ndarray, np.dtype(np.float64), np.empty
 
-        def as_input(nm, sz, x):
+        def convert(i, x):
+            """Slow path: anything that is not already a float64 C-contiguous array of the right size."""
+            nm, sz = ins[i]
+            if x is None and defaults[i] is not None:
+                return defaults[i]
             a = np.ascontiguousarray(x, dtype=np.float64)
             if a.size != sz or (a.ndim != 1 and a.shape != _shape(nm, sz, n)):
                 raise RdmInputError(f"{robot}.{fname}({nm})", f"expected shape ({sz},), got {np.shape(x)}")
             return a
 
+        def check_out(res):
+            for (nm, sz, _), o in zip(outs, res):
+                if not (type(o) is ndarray and o.dtype == f64 and o.flags.c_contiguous and o.size == sz):
+                    raise RdmInputError(f"{robot}.{fname}(out={nm})",
+                                        f"expected a C-contiguous float64 array of {sz} elements")
+
         def method(*args, out=None):
-            if len(args) < len(ins):
-                args = args + tuple(zeros[nm] for nm, _ in ins[len(args):] if nm in zeros)
-            if len(args) != len(ins):
-                raise TypeError(f"{fname}() takes {', '.join(nm for nm, _ in ins)}")
+            k = len(args)
+            if k != n_in:
+                if not n_required <= k < n_in:
+                    raise TypeError(f"{fname}() takes {', '.join(nm for nm, _ in ins)}")
+                args = args + tuple(defaults[k:])
             ptrs = []
-            for (nm, sz), x in zip(ins, args):
-                if x is None and nm in zeros:
-                    x = zeros[nm]
-                a = as_input(nm, sz, x)
-                ptrs.append(cast("double *", a.ctypes.data))
-                ptrs.append(a)          # keep alive
+            for i, x in enumerate(args):
+                if not (type(x) is ndarray and x.dtype == f64 and x.size == sizes[i] and x.flags.c_contiguous):
+                    x = convert(i, x)
+                ptrs.append(buf("double[]", x))
             if out is None:
-                res = tuple(np.empty(shape) for _, _, shape in outs)
+                res = [empty(shape) for shape in shapes]
             else:
-                res = (out,) if single else tuple(out)
-                for (nm, sz, shape), o in zip(outs, res):
-                    if not (isinstance(o, np.ndarray) and o.dtype == np.float64 and o.flags.c_contiguous
-                            and o.size == sz):
-                        raise RdmInputError(f"{robot}.{fname}(out={nm})",
-                                            f"expected a C-contiguous float64 array of {sz} elements")
-            cfun(*ptrs[0::2], *[from_buffer("double[]", o) for o in res])
-            return res[0] if single else res
+                res = [out] if single else list(out)
+                check_out(res)
+            cfun(*ptrs, *[buf("double[]", o) for o in res])
+            return res[0] if single else tuple(res)
 
         method.__name__ = fname
         method.__doc__ = f"{fname}({', '.join(nm for nm, _ in ins)}) -> {', '.join(nm for nm, _, _ in outs)}"
