@@ -37,3 +37,31 @@ def import_module(path: Path, module: str):
     spec.loader.exec_module(mod)
     sys.modules[module] = mod
     return mod
+
+
+def fastcall_module(cache_root: Path):
+    """Compile (once per Python/numpy/source) and import the `rdm/fastcall.c` CPython type."""
+    import hashlib
+    import subprocess
+    import sysconfig
+    import tempfile
+
+    import numpy as np
+    src = Path(__file__).with_name("fastcall.c")
+    key = hashlib.sha256(src.read_bytes() + f"{sys.version}|{np.__version__}".encode()).hexdigest()[:16]
+    name = "_rdm_fastcall"
+    d = Path(cache_root) / ".builds" / f"_fastcall-{key}"
+    so = d / f"{name}{sysconfig.get_config_var('EXT_SUFFIX')}"
+    if not so.is_file():
+        d.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=".so")
+        os.close(fd)
+        cmd = ["gcc", "-O2", "-shared", "-fPIC", "-std=c99", "-Wall", "-Wextra",
+               f"-I{sysconfig.get_paths()['include']}", f"-I{np.get_include()}", str(src), "-o", tmp]
+        try:
+            subprocess.run(cmd, check=True, capture_output=True, text=True)
+        except subprocess.CalledProcessError as e:
+            os.unlink(tmp)
+            raise RuntimeError(f"compiling {src.name} failed:\n{e.stderr}") from None
+        os.replace(tmp, so)
+    return import_module(so, name)

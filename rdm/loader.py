@@ -2,8 +2,9 @@
 
 Every method takes array-likes, checks their shapes, and returns new float64 arrays. Callers in a
 loop can pass preallocated C-contiguous float64 arrays with ``out=`` (a tuple when there are several
-outputs): nothing is allocated or copied then (the zero-copy fast path). `Robot.lib` / `Robot.ffi`
-expose the raw cffi functions.
+outputs): nothing is allocated or copied then (the zero-copy fast path). The methods are
+`rdm/fastcall.c` objects calling the C functions of the cffi extension through their addresses (one
+vectorcall, inputs read in place); `Robot.lib` / `Robot.ffi` expose the raw cffi functions.
 """
 from __future__ import annotations
 
@@ -41,62 +42,19 @@ class Robot:
         self.dof = self.n = model.dof
         self.name = model.name
         self.backend = self.manifest["backend"]
+        Kernel = build.fastcall_module(self.directory.parent.parent).Kernel
         for fname, info in self.manifest["functions"].items():
-            setattr(self, fname, self._wrap(fname, info))
+            setattr(self, fname, self._wrap(fname, info, Kernel))
 
-    def _wrap(self, fname, info):
-        n = self.n
-        cfun = getattr(self.lib, info["symbol"])
-        buf = self.ffi.from_buffer
+    def _wrap(self, fname, info, Kernel):
+        """A `rdm/fastcall.c` Kernel bound to the C function of the cffi module."""
         ins = [(nm, sz) for nm, sz in info["inputs"]]
-        outs = [(nm, sz, _shape(nm, sz, n)) for nm, sz in info["outputs"]]
-        n_in = len(ins)
-        sizes = [sz for _, sz in ins]
-        defaults = [np.zeros(sz) if nm in OPTIONAL_ZERO else None for nm, sz in ins]
-        n_required = sum(d is None for d in defaults)
-        shapes = [shape for _, _, shape in outs]
-        robot = self.name
-        single = len(outs) == 1
-        ndarray, f64, empty = np.ndarray, np.dtype(np.float64), np.empty
-
-        def convert(i, x):
-            """Slow path: anything that is not already a float64 C-contiguous array of the right size."""
-            nm, sz = ins[i]
-            if x is None and defaults[i] is not None:
-                return defaults[i]
-            a = np.ascontiguousarray(x, dtype=np.float64)
-            if a.size != sz or (a.ndim != 1 and a.shape != _shape(nm, sz, n)):
-                raise RdmInputError(f"{robot}.{fname}({nm})", f"expected shape ({sz},), got {np.shape(x)}")
-            return a
-
-        def check_out(res):
-            for (nm, sz, _), o in zip(outs, res):
-                if not (type(o) is ndarray and o.dtype == f64 and o.flags.c_contiguous and o.size == sz):
-                    raise RdmInputError(f"{robot}.{fname}(out={nm})",
-                                        f"expected a C-contiguous float64 array of {sz} elements")
-
-        def method(*args, out=None):
-            k = len(args)
-            if k != n_in:
-                if not n_required <= k < n_in:
-                    raise TypeError(f"{fname}() takes {', '.join(nm for nm, _ in ins)}")
-                args = args + tuple(defaults[k:])
-            ptrs = []
-            for i, x in enumerate(args):
-                if not (type(x) is ndarray and x.dtype == f64 and x.size == sizes[i] and x.flags.c_contiguous):
-                    x = convert(i, x)
-                ptrs.append(buf("double[]", x))
-            if out is None:
-                res = [empty(shape) for shape in shapes]
-            else:
-                res = [out] if single else list(out)
-                check_out(res)
-            cfun(*ptrs, *[buf("double[]", o) for o in res])
-            return res[0] if single else tuple(res)
-
-        method.__name__ = fname
-        method.__doc__ = f"{fname}({', '.join(nm for nm, _ in ins)}) -> {', '.join(nm for nm, _, _ in outs)}"
-        return method
+        outs = [(nm, sz) for nm, sz in info["outputs"]]
+        addr = int(self.ffi.cast("uintptr_t", self.ffi.addressof(self.lib, info["symbol"])))
+        defaults = tuple(np.zeros(sz) if nm in OPTIONAL_ZERO else None for nm, sz in ins)
+        return Kernel(addr, f"{self.name}.{fname}", tuple(nm for nm, _ in ins + outs),
+                      tuple(sz for _, sz in ins), tuple(_shape(nm, sz, self.n) for nm, sz in outs), defaults,
+                      RdmInputError)
 
     def __repr__(self):
         return f"<rdm.Robot {self.name}: {self.n} dof, {self.backend}, {self.directory}>"
