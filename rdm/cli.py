@@ -22,7 +22,7 @@ def _cmd_generate(a):
     from .model import load_model
     model = load_model(a.robot)
     out = Path(a.out) if a.out else _default_out(a.robot)
-    d = generate(model, backend=a.backend, out=out, quiet=a.quiet, source=a.robot)
+    d = generate(model, backend=a.backend, out=out, quiet=a.quiet, source=a.robot, level=a.level)
     m = read_manifest(d)
     print(f"rdm: {model.name}: {len(m['functions'])} functions in {out / model.name} "
           f"({m['backend']}, key {m['build_key']})")
@@ -63,6 +63,8 @@ def main(argv=None) -> int:
         g.add_argument("--out", default=None, help="output directory (default: generated/)")
         if name == "generate":
             g.add_argument("--quiet", action="store_true")
+            g.add_argument("--level", type=int, default=3, choices=range(4),
+                           help="optimisation level: 0 plain ... 3 all (default); see rdm/derive/chain.py")
         g.set_defaults(func=func)
     s = sub.add_parser("simulate", help="run a controller/simulator scenario (runs/NAME/ by default)")
     s.add_argument("name")

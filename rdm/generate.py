@@ -19,8 +19,9 @@ import time
 from pathlib import Path
 
 from . import __version__, build, emit, opcount
-from .derive.chain import chain
+from .derive.chain import DEFAULT_LEVEL, LEVELS, chain
 from .derive.functions import BY_NAME, SPECS, derive
+from .errors import RdmInputError
 from .model import RobotModel
 from .symbolic import get_backend
 
@@ -40,14 +41,14 @@ def generator_digest() -> str:
     return h.hexdigest()
 
 
-def build_key(model: RobotModel, backend: str, functions=None) -> str:
+def build_key(model: RobotModel, backend: str, functions=None, level: int = DEFAULT_LEVEL) -> str:
     names = ",".join(functions) if functions else "all"
-    h = hashlib.sha256(f"{model.digest}|{backend}|{names}|{generator_digest()}".encode())
+    h = hashlib.sha256(f"{model.digest}|{backend}|{names}|{level}|{generator_digest()}".encode())
     return h.hexdigest()[:16]
 
 
-def build_dir(model: RobotModel, backend: str, out: Path, functions=None) -> Path:
-    return Path(out) / ".builds" / f"{model.name}-{backend}-{build_key(model, backend, functions)}"
+def build_dir(model: RobotModel, backend: str, out: Path, functions=None, level: int = DEFAULT_LEVEL) -> Path:
+    return Path(out) / ".builds" / f"{model.name}-{backend}-{build_key(model, backend, functions, level)}"
 
 
 def is_complete(d: Path) -> bool:
@@ -66,21 +67,24 @@ class Progress:
 
 
 def generate(model: RobotModel, backend: str = "casadi", out: Path = DEFAULT_OUT, quiet: bool = False,
-             source: str = "", functions=None) -> Path:
+             source: str = "", functions=None, level: int = DEFAULT_LEVEL) -> Path:
     """Generate, compile and publish the module of `model`; returns its build directory.
 
     A complete build with the same key is reused as is (no work). `functions` limits the build to
-    some of the API (benchmarks); such a build is keyed apart from the full one."""
+    some of the API (benchmarks); such a build is keyed apart from the full one, as is each
+    optimisation `level` (rdm.derive.chain.LEVELS)."""
+    if level not in LEVELS:
+        raise RdmInputError("level", f"must be one of {', '.join(map(str, LEVELS))}, got {level!r}")
     get_backend(backend)            # fail early on an unknown back-end
     out = Path(out)
-    final = build_dir(model, backend, out, functions)
+    final = build_dir(model, backend, out, functions, level)
     if is_complete(final):
         _publish(out, model.name, final)
         if not quiet:
             print(f"rdm: {model.name} up to date ({final.name})", file=sys.stderr)
         return final
     specs = [BY_NAME[f] for f in functions] if functions else SPECS
-    ch = chain(model)
+    ch = chain(model, level)
     (out / ".builds").mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".tmp-{model.name}-", dir=out / ".builds"))
     try:
@@ -107,7 +111,8 @@ def generate(model: RobotModel, backend: str = "casadi", out: Path = DEFAULT_OUT
         prog.step("compile (cffi)")
         counts = opcount.count_source(src)
         manifest = {
-            "robot": model.name, "dof": model.dof, "backend": backend, "generator_version": __version__,
+            "robot": model.name, "dof": model.dof, "backend": backend, "level": level,
+            "generator_version": __version__,
             "description_digest": model.digest, "build_key": final.name.rsplit("-", 1)[1],
             "module": module, "extension": so.name, "compile_seconds": round(compile_s, 3),
             "so_bytes": so.stat().st_size, "python": platform.python_version(),

@@ -60,11 +60,11 @@ class Robot:
         return f"<rdm.Robot {self.name}: {self.n} dof, {self.backend}, {self.directory}>"
 
 
-def load(path, backend: str = "casadi", out=None, quiet: bool = True) -> Robot:
+def load(path, backend: str = "casadi", out=None, quiet: bool = True, level: int = gen.DEFAULT_LEVEL) -> Robot:
     """Load a robot description, generating and compiling its kernels if needed."""
     model = path if isinstance(path, RobotModel) else load_model(path)
     out = Path(out) if out is not None else _default_out(path)
-    d = gen.generate(model, backend=backend, out=out, quiet=quiet, source=str(path))
+    d = gen.generate(model, backend=backend, out=out, quiet=quiet, source=str(path), level=level)
     return Robot(model, d)
 
 

@@ -32,6 +32,16 @@ class Joint:
     sa: float
 
 
+LEVELS = {
+    0: "plain: physical link parameters, cross products, rotate-then-offset steps, full tensors, "
+       "J-dot q-dot by the acceleration recursion",
+    1: "+ base inertial parameters (regrouped)",
+    2: "+ steps in the twisted parent frame, symmetric tensor rotations",
+    3: "+ Khalil's U matrix, J-dot q-dot from the Jacobian columns (default)",
+}
+DEFAULT_LEVEL = 3
+
+
 @dataclass(frozen=True)
 class Chain:
     name: str
@@ -39,6 +49,7 @@ class Chain:
     gravity: tuple
     tool_p: tuple         # tool position in the last joint frame
     tool_R: tuple         # tool rotation in the last joint frame
+    level: int = DEFAULT_LEVEL   # optimisation level (LEVELS): what the derivations may exploit
 
     @property
     def n(self) -> int:
@@ -58,7 +69,7 @@ def _rx(alpha):
     return np.array([[1, 0, 0], [0, c, -s], [0, s, c]], float)
 
 
-def chain(model: RobotModel) -> Chain:
+def chain(model: RobotModel, level: int = DEFAULT_LEVEL) -> Chain:
     joints = []
     alpha_prev, a_prev = 0.0, 0.0
     for i, l in enumerate(model.links):
@@ -85,7 +96,7 @@ def chain(model: RobotModel) -> Chain:
         tool_p = np.array([a_prev, 0.0, 0.0]) + R @ tool_p
         tool_R = R @ tool_R
     return Chain(model.name, tuple(joints), tuple(model.gravity), tuple(map(float, tool_p)),
-                 tuple(tuple(float(_clean(x)) for x in row) for row in tool_R))
+                 tuple(tuple(float(_clean(x)) for x in row) for row in tool_R), level)
 
 
 def _transport(R, P, mass, ms, J):
@@ -95,6 +106,11 @@ def _transport(R, P, mass, ms, J):
     Jr = R @ J @ R.T
     Jt = Jr + mass * (P @ P * np.eye(3) - np.outer(P, P)) + 2 * (P @ s) * np.eye(3) - np.outer(P, s) - np.outer(s, P)
     return mass, s + mass * P, Jt
+
+
+def dynamic_parameters(ch: Chain) -> Chain:
+    """The link parameters the dynamics recursions use at the chain's level."""
+    return base_parameters(ch) if ch.level >= 1 else ch
 
 
 def base_parameters(ch: Chain) -> Chain:
@@ -133,4 +149,4 @@ def base_parameters(ch: Chain) -> Chain:
         J = 0.5 * (J + J.T)
         new.append(Joint(jt.alpha, jt.a, jt.d, jt.theta, jt.revolute, float(m), tuple(float(_clean(x)) for x in ms),
                          tuple(tuple(float(_clean(x)) for x in row) for row in J), jt.armature, jt.ca, jt.sa))
-    return Chain(ch.name, tuple(new), ch.gravity, ch.tool_p, ch.tool_R)
+    return Chain(ch.name, tuple(new), ch.gravity, ch.tool_p, ch.tool_R, ch.level)

@@ -10,7 +10,7 @@ entered as the load of the last link, so one recursion gives tau = M qdd + C qd 
 from __future__ import annotations
 
 from .algebra import add, cross, dot, is_zero, matvec, mul, neg, sub, var_mat, var_vec, vadd, vneg, vscale, vsub
-from .chain import Chain, base_parameters
+from .chain import Chain, dynamic_parameters
 from .kinematics import JointTrig, frames, origin, rx_vec, rz_vec, to_child, to_parent
 
 
@@ -32,9 +32,12 @@ def p_mid(jt, d):
     return [jt.a, 0.0, d]
 
 
-def to_parent_wrench(B, jt, c, s, d, f, n):
-    """Force and moment about O_i (frame i) -> frame i-1, moment about O_{i-1}. Rz first, then the
-    offset [a, 0, d] in the twisted parent frame, then the constant Rx(alpha)."""
+def to_parent_wrench(B, level, jt, c, s, d, f, n):
+    """Force and moment about O_i (frame i) -> frame i-1, moment about O_{i-1}. From level 2: Rz
+    first, then the offset [a, 0, d] in the twisted parent frame, then the constant Rx(alpha)."""
+    if level < 2:
+        Rf = var_vec(B, to_parent(jt, c, s, f))
+        return Rf, var_vec(B, vadd(to_parent(jt, c, s, n), cross(origin(jt, d), Rf)))
     f1 = var_vec(B, rz_vec(c, s, f))
     n1 = vadd(rz_vec(c, s, n), cross(p_mid(jt, d), f1))
     return var_vec(B, rx_vec(jt, f1)), var_vec(B, rx_vec(jt, n1))
@@ -44,7 +47,7 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
     """Recursive Newton-Euler on the base inertial parameters. Any of qd, qdd, wrench may be None
     (zero); gravity toggles -g at the base. wrench = [f; n] exerted by the robot on the environment at
     the tool point, base axes. Returns the joint forces (without armature)."""
-    ch = base_parameters(ch)
+    ch = dynamic_parameters(ch)
     n = ch.n
     w = [0.0, 0.0, 0.0]
     wd = [0.0, 0.0, 0.0]
@@ -56,7 +59,9 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
     for i, jt in enumerate(ch.joints):
         c, s = trig.c[i], trig.s[i]
         P = origin(jt, trig.d[i])
-        vd = var_vec(B, to_child(jt, c, s, vadd(vd, matvec(U, P))))
+        # transport to O_i: vd + wd x P + w x (w x P) = vd + U P
+        tr = matvec(U, P) if ch.level >= 3 else vadd(cross(wd, P), cross(w, cross(w, P)))
+        vd = var_vec(B, to_child(jt, c, s, vadd(vd, tr)))
         w_in = to_child(jt, c, s, w)
         wd = to_child(jt, c, s, wd)
         dq = qd[i] if qd is not None else 0.0
@@ -68,13 +73,15 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
             w = w_in
             vd = [add(vd[0], mul(2.0, mul(w[1], dq))), sub(vd[1], mul(2.0, mul(w[0], dq))), add(vd[2], ddq)]
         w, wd, vd = var_vec(B, w), var_vec(B, wd), var_vec(B, vd)
-        U = _u_matrix(B, w, wd)
+        if ch.level >= 3:
+            U = _u_matrix(B, w, wd)
         if fe is not None:                       # rotate the tool wrench down the chain to frame {n}
             fe = var_vec(B, to_child(jt, c, s, fe))
             ne = var_vec(B, to_child(jt, c, s, ne))
         ms, J = list(jt.ms), [list(r) for r in jt.j]
-        # F_i = m vd + U MS;  N_i = J wd + w x (J w) + MS x vd
-        Fi = vadd(vscale(jt.mass, vd), matvec(U, ms))
+        # F_i = m vd + wd x MS + w x (w x MS) = m vd + U MS;  N_i = J wd + w x (J w) + MS x vd
+        tr = matvec(U, ms) if ch.level >= 3 else vadd(cross(wd, ms), cross(w, cross(w, ms)))
+        Fi = vadd(vscale(jt.mass, vd), tr)
         Ni = vadd(_jmul(J, wd), cross(w, var_vec(B, _jmul(J, w))), cross(ms, vd))
         F.append(var_vec(B, Fi))
         N.append(var_vec(B, Ni))
@@ -90,10 +97,16 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
         tau[i] = nn[2] if jt.revolute else f[2]
         if i == 0:
             break
-        Rf, Rn = to_parent_wrench(B, jt, trig.c[i], trig.s[i], trig.d[i], f, nn)
+        Rf, Rn = to_parent_wrench(B, ch.level, jt, trig.c[i], trig.s[i], trig.d[i], f, nn)
         f = vadd(F[i - 1], Rf)
         nn = vadd(N[i - 1], Rn)
     return tau
+
+
+def _skew_mul(P, Q):
+    """[P]x [Q]x as a 3x3 matrix (= Q P^T - (P.Q) I)."""
+    pq = dot(P, Q)
+    return [[sub(mul(Q[i], P[j]), pq) if i == j else mul(Q[i], P[j]) for j in range(3)] for i in range(3)]
 
 
 def _sym(xx, yy, zz, xy, xz, yz):
@@ -118,40 +131,56 @@ def _rot_sym_plane(B, J, i, j, k, c, s, c2, s2):
     return [[B.var(x) for x in row] for row in out]
 
 
+def _composite_twisted(B, jt, c, s, d, m, ms, J):
+    """Composite (m, MS, J) of links i..n about O_i -> its contribution about O_{i-1}, frame i-1:
+    Rz, the parallel-axis terms with P' = [a, 0, d] in the twisted frame, then Rx, on the six distinct
+    entries of the symmetric tensors."""
+    a = jt.a
+    sp = var_vec(B, rz_vec(c, s, ms))                                     # Rz MS_i
+    c2 = B.var(sub(mul(c, c), mul(s, s)))
+    s2 = B.var(mul(2.0, mul(s, c)))
+    Jz = _rot_sym_plane(B, J, 0, 1, 2, c, s, c2, s2)
+    # parallel-axis terms: m(|P|^2 I - P P^T) + 2(P.s)I - P s^T - s P^T
+    ps = add(mul(a, sp[0]), mul(d, sp[2]))
+    pa = _sym(add(mul(m, mul(d, d)), mul(2.0, mul(d, sp[2]))),
+              add(mul(m, add(mul(a, a), mul(d, d))), mul(2.0, ps)),
+              add(mul(m, mul(a, a)), mul(2.0, mul(a, sp[0]))),
+              neg(mul(a, sp[1])),
+              neg(add(mul(m, mul(a, d)), add(mul(a, sp[2]), mul(d, sp[0])))),
+              neg(mul(d, sp[1])))
+    Jm = _sym(*[B.var(add(Jz[r][k], pa[r][k])) for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
+    Jx = _rot_sym_plane(B, Jm, 1, 2, 0, jt.ca, jt.sa, jt.ca * jt.ca - jt.sa * jt.sa, 2 * jt.sa * jt.ca)
+    return rx_vec(jt, [add(sp[0], mul(m, a)), sp[1], add(sp[2], mul(m, d))]), Jx
+
+
+def _composite_plain(B, jt, c, s, d, m, ms, J):
+    """The same step written directly: R J R^T as two full matrix rotations, parent-frame P."""
+    P = origin(jt, d)
+    sR = var_vec(B, to_parent(jt, c, s, ms))
+    RJ = [to_parent(jt, c, s, [J[0][k], J[1][k], J[2][k]]) for k in range(3)]     # RJ[k]: column k of R J
+    RJRt = [to_parent(jt, c, s, [RJ[k][r] for k in range(3)]) for r in range(3)]  # rows of (R J) R^T
+    A, Bm, PP = _skew_mul(P, sR), _skew_mul(sR, P), _skew_mul(P, P)
+    dJ = [[sub(sub(RJRt[r][k], add(A[r][k], Bm[r][k])), mul(m, PP[r][k])) for k in range(3)] for r in range(3)]
+    return vadd(sR, vscale(m, P)), dJ
+
+
 def mass_matrix(ch: Chain, B, trig: JointTrig):
     """Composite-rigid-body algorithm (the thesis' inertia matrix) on the base parameters: composite
     mass, first moment and inertia of links i..n about O_i, then each column propagated down the chain,
     every step in the twisted parent frame (Rz, then the offset [a, 0, d], then the constant Rx)."""
-    ch = base_parameters(ch)
+    ch = dynamic_parameters(ch)
     n = ch.n
     Mc = [jt.mass for jt in ch.joints]
     MS = [list(jt.ms) for jt in ch.joints]
     Jc = [[list(r) for r in jt.j] for jt in ch.joints]
     for i in range(n - 1, 0, -1):
         jt = ch.joints[i]
-        c, s = trig.c[i], trig.s[i]
-        m = Mc[i]
-        a, d = jt.a, trig.d[i]
-        sp = var_vec(B, rz_vec(c, s, MS[i]))                                     # Rz MS_i
-        c2 = B.var(sub(mul(c, c), mul(s, s)))
-        s2 = B.var(mul(2.0, mul(s, c)))
-        Jz = _rot_sym_plane(B, Jc[i], 0, 1, 2, c, s, c2, s2)
-        # parallel-axis terms with P' = [a, 0, d]: m(|P|^2 I - P P^T) + 2(P.s)I - P s^T - s P^T
-        ps = add(mul(a, sp[0]), mul(d, sp[2]))
-        pa = _sym(add(mul(m, mul(d, d)), mul(2.0, mul(d, sp[2]))),
-                  add(mul(m, add(mul(a, a), mul(d, d))), mul(2.0, ps)),
-                  add(mul(m, mul(a, a)), mul(2.0, mul(a, sp[0]))),
-                  neg(mul(a, sp[1])),
-                  neg(add(mul(m, mul(a, d)), add(mul(a, sp[2]), mul(d, sp[0])))),
-                  neg(mul(d, sp[1])))
-        Jm = [[add(Jz[r][k], pa[r][k]) for k in range(3)] for r in range(3)]
-        Jm = _sym(*[B.var(Jm[r][k]) for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
-        Jx = _rot_sym_plane(B, Jm, 1, 2, 0, jt.ca, jt.sa, jt.ca * jt.ca - jt.sa * jt.sa, 2 * jt.sa * jt.ca)
-        Jc[i - 1] = _sym(*[B.var(add(Jc[i - 1][r][k], Jx[r][k]))
+        step = _composite_twisted if ch.level >= 2 else _composite_plain
+        dms, dJ = step(B, jt, trig.c[i], trig.s[i], trig.d[i], Mc[i], MS[i], Jc[i])
+        Jc[i - 1] = _sym(*[B.var(add(Jc[i - 1][r][k], dJ[r][k]))
                            for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
-        msp = [add(sp[0], mul(m, a)), sp[1], add(sp[2], mul(m, d))]
-        MS[i - 1] = var_vec(B, vadd(MS[i - 1], rx_vec(jt, msp)))
-        Mc[i - 1] = add(Mc[i - 1], m)
+        MS[i - 1] = var_vec(B, vadd(MS[i - 1], dms))
+        Mc[i - 1] = add(Mc[i - 1], Mc[i])
     M = [[0.0] * n for _ in range(n)]
     for j in range(n):
         jt = ch.joints[j]
@@ -165,7 +194,7 @@ def mass_matrix(ch: Chain, B, trig: JointTrig):
             M[j][j] = add(f[2], jt.armature)
         for i in range(j, 0, -1):
             ji = ch.joints[i]
-            f, nn = to_parent_wrench(B, ji, trig.c[i], trig.s[i], trig.d[i], f, nn)
+            f, nn = to_parent_wrench(B, ch.level, ji, trig.c[i], trig.s[i], trig.d[i], f, nn)
             M[i - 1][j] = nn[2] if ch.joints[i - 1].revolute else f[2]
             M[j][i - 1] = M[i - 1][j]
     return M
@@ -174,6 +203,7 @@ def mass_matrix(ch: Chain, B, trig: JointTrig):
 def gravity(ch: Chain, B, trig: JointTrig):
     """Gravity vector alone: g rotated up the chain, composite first moments down it;
     G_i = -(MS^c_i x g_i)_z (revolute) or -M^c_i g_i,z (prismatic)."""
+    ch = dynamic_parameters(ch)
     n = ch.n
     g = list(ch.gravity)
     gs = []

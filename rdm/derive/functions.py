@@ -8,7 +8,7 @@ from typing import Callable
 from .algebra import add, mul, var_vec, vsub
 from .chain import Chain
 from .dynamics import cholesky_solve, coriolis_matrix, gravity, mass_matrix, rnea
-from .kinematics import JointTrig, frames, jacobian_columns, jacobian_dot_qd
+from .kinematics import JointTrig, frames, jacobian_columns, jacobian_dot_qd, jacobian_dot_qd_recursive
 from .orientation import angle_axis_rates
 
 
@@ -52,15 +52,22 @@ def d_jacobian(ch, B, q):
     return [_flat(_jac_rows(*jacobian_columns(ch, Rs, ps, pt)))]
 
 
+def _jdot(ch, B, trig, Rs, Jv, Jw, qd):
+    if ch.level >= 3:
+        return jacobian_dot_qd(ch, B, Jv, Jw, qd)
+    return jacobian_dot_qd_recursive(ch, B, trig, Rs[-1], qd)
+
+
 def d_jdot(ch, B, q, qd):
-    _, Rs, ps, _, pt = _pose(ch, B, q)
-    return [jacobian_dot_qd(ch, B, *jacobian_columns(ch, Rs, ps, pt), qd)]
+    trig, Rs, ps, _, pt = _pose(ch, B, q)
+    Jv, Jw = jacobian_columns(ch, Rs, ps, pt)
+    return [_jdot(ch, B, trig, Rs, Jv, Jw, qd)]
 
 
 def d_pose_jac_jdot(ch, B, q, qd):
-    _, Rs, ps, Rt, pt = _pose(ch, B, q)
+    trig, Rs, ps, Rt, pt = _pose(ch, B, q)
     Jv, Jw = jacobian_columns(ch, Rs, ps, pt)
-    return [pt, _flat(Rt), _flat(_jac_rows(Jv, Jw)), jacobian_dot_qd(ch, B, Jv, Jw, qd)]
+    return [pt, _flat(Rt), _flat(_jac_rows(Jv, Jw)), _jdot(ch, B, trig, Rs, Jv, Jw, qd)]
 
 
 def _armature(ch, tau, qdd):

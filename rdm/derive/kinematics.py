@@ -125,6 +125,28 @@ def jacobian_columns(ch: Chain, Rs, ps, pt):
     return Jv, Jw
 
 
+def jacobian_dot_qd_recursive(ch: Chain, B, trig: JointTrig, R_n, qd):
+    """J-dot q-dot as the thesis computes it (5.2.10-5.2.11): the forward acceleration recursion in
+    the joint frames with qdd = 0 and no gravity, then rotated to the base by R_n (level 0-2)."""
+    w, wd, vd = [0.0] * 3, [0.0] * 3, [0.0] * 3
+    for i, jt in enumerate(ch.joints):
+        c, s = trig.c[i], trig.s[i]
+        P = origin(jt, trig.d[i])
+        vd = to_child(jt, c, s, vadd(vd, cross(wd, P), cross(w, cross(w, P))))
+        w_in = to_child(jt, c, s, w)
+        wd = to_child(jt, c, s, wd)
+        if jt.revolute:
+            wd = [add(wd[0], mul(w_in[1], qd[i])), sub(wd[1], mul(w_in[0], qd[i])), wd[2]]
+            w = [w_in[0], w_in[1], add(w_in[2], qd[i])]
+        else:
+            w = w_in
+            vd = [add(vd[0], mul(2.0, mul(w[1], qd[i]))), sub(vd[1], mul(2.0, mul(w[0], qd[i]))), vd[2]]
+        w, wd, vd = var_vec(B, w), var_vec(B, wd), var_vec(B, vd)
+    P = list(ch.tool_p)
+    a_lin = var_vec(B, vadd(vd, cross(wd, P), cross(w, cross(w, P))))
+    return matvec(R_n, a_lin) + matvec(R_n, wd)
+
+
 def jacobian_dot_qd(ch: Chain, B, Jv, Jw, qd):
     """J-dot q-dot (5.2.8), base axes, from the Jacobian columns.
 

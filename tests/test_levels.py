@@ -1,0 +1,39 @@
+"""Every optimisation level computes the same functions (levels only change how much work is done),
+and each level never costs more operations than the one below it."""
+import numpy as np
+import pytest
+
+from rdm.derive.chain import LEVELS, chain
+from rdm.derive.functions import SPECS, derive
+from rdm.symbolic import get_backend
+from rdm.symbolic.numeric import NumericBackend
+from rdm.model import load_model
+
+ROBOTS = ["rediestro", "stanford", "planar3"]
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_levels_agree(robot):
+    from pathlib import Path
+    model = load_model(Path(__file__).resolve().parents[1] / "robots" / f"{robot}.yaml")
+    rng = np.random.default_rng(7)
+    for spec in SPECS:
+        ins = [rng.standard_normal(sz) for _, sz, _ in spec.inputs(model.dof)]
+        ref = derive(spec, chain(model, 0), NumericBackend(ins))
+        for level in LEVELS:
+            got = derive(spec, chain(model, level), NumericBackend(ins))
+            for k in ref:
+                a, b = np.array(got[k]), np.array(ref[k])
+                assert np.allclose(a, b, rtol=1e-11, atol=1e-11), (robot, spec.name, level, k, np.abs(a - b).max())
+
+
+def test_levels_reduce_work():
+    from pathlib import Path
+    model = load_model(Path(__file__).resolve().parents[1] / "robots" / "rediestro.yaml")
+    for spec in SPECS:
+        counts = []
+        for level in LEVELS:
+            c = derive(spec, chain(model, level), get_backend("casadi")).count()
+            counts.append(c["add"] + c["mul"])
+        assert all(b <= a for a, b in zip(counts, counts[1:])), (spec.name, counts)
+    assert counts  # sanity
