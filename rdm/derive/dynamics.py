@@ -11,20 +11,11 @@ from __future__ import annotations
 
 from .algebra import add, cross, dot, is_zero, matvec, mul, neg, sub, var_mat, var_vec, vadd, vneg, vscale, vsub
 from .chain import Chain, dynamic_parameters
-from .kinematics import JointTrig, frames, origin, rx_vec, rz_vec, to_child, to_parent
+from .kinematics import JointTrig, forward_motion, frames, origin, rx_vec, rz_vec, to_child, to_parent
 
 
 def _jmul(J, w):
     return matvec(J, w)
-
-
-def _u_matrix(B, w, wd):
-    """Khalil's U = [wd]x + [w]x[w]x, so that wd x P + w x (w x P) = U P for every P."""
-    xx, yy, zz = mul(w[0], w[0]), mul(w[1], w[1]), mul(w[2], w[2])
-    xy, xz, yz = mul(w[0], w[1]), mul(w[0], w[2]), mul(w[1], w[2])
-    return var_mat(B, [[neg(add(yy, zz)), sub(xy, wd[2]), add(xz, wd[1])],
-                       [add(xy, wd[2]), neg(add(xx, zz)), sub(yz, wd[0])],
-                       [sub(xz, wd[1]), add(yz, wd[0]), neg(add(xx, yy))]])
 
 
 def p_mid(jt, d):
@@ -49,32 +40,13 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
     the tool point, base axes. Returns the joint forces (without armature)."""
     ch = dynamic_parameters(ch)
     n = ch.n
-    w = [0.0, 0.0, 0.0]
-    wd = [0.0, 0.0, 0.0]
-    vd = vneg(list(ch.gravity)) if gravity else [0.0, 0.0, 0.0]
-    U = [[0.0] * 3 for _ in range(3)]
     fe = list(wrench[:3]) if wrench is not None else None
     ne = list(wrench[3:]) if wrench is not None else None
     F, N = [], []
-    for i, jt in enumerate(ch.joints):
+    vd0 = vneg(list(ch.gravity)) if gravity else None
+    for i, w, wd, vd, U in forward_motion(ch, B, trig, qd, qdd, vd0, use_u=ch.level >= 3):
+        jt = ch.joints[i]
         c, s = trig.c[i], trig.s[i]
-        P = origin(jt, trig.d[i])
-        # transport to O_i: vd + wd x P + w x (w x P) = vd + U P
-        tr = matvec(U, P) if ch.level >= 3 else vadd(cross(wd, P), cross(w, cross(w, P)))
-        vd = var_vec(B, to_child(jt, c, s, vadd(vd, tr)))
-        w_in = to_child(jt, c, s, w)
-        wd = to_child(jt, c, s, wd)
-        dq = qd[i] if qd is not None else 0.0
-        ddq = qdd[i] if qdd is not None else 0.0
-        if jt.revolute:
-            wd = [add(wd[0], mul(w_in[1], dq)), sub(wd[1], mul(w_in[0], dq)), add(wd[2], ddq)]
-            w = [w_in[0], w_in[1], add(w_in[2], dq)]
-        else:
-            w = w_in
-            vd = [add(vd[0], mul(2.0, mul(w[1], dq))), sub(vd[1], mul(2.0, mul(w[0], dq))), add(vd[2], ddq)]
-        w, wd, vd = var_vec(B, w), var_vec(B, wd), var_vec(B, vd)
-        if ch.level >= 3:
-            U = _u_matrix(B, w, wd)
         if fe is not None:                       # rotate the tool wrench down the chain to frame {n}
             fe = var_vec(B, to_child(jt, c, s, fe))
             ne = var_vec(B, to_child(jt, c, s, ne))

@@ -125,23 +125,49 @@ def jacobian_columns(ch: Chain, Rs, ps, pt):
     return Jv, Jw
 
 
-def jacobian_dot_qd_recursive(ch: Chain, B, trig: JointTrig, R_n, qd):
-    """J-dot q-dot as the thesis computes it (5.2.10-5.2.11): the forward acceleration recursion in
-    the joint frames with qdd = 0 and no gravity, then rotated to the base by R_n (level 0-2)."""
-    w, wd, vd = [0.0] * 3, [0.0] * 3, [0.0] * 3
+def u_matrix(B, w, wd):
+    """Khalil's U = [wd]x + [w]x[w]x, so that wd x P + w x (w x P) = U P for every P."""
+    xx, yy, zz = mul(w[0], w[0]), mul(w[1], w[1]), mul(w[2], w[2])
+    xy, xz, yz = mul(w[0], w[1]), mul(w[0], w[2]), mul(w[1], w[2])
+    return var_mat(B, [[neg(add(yy, zz)), sub(xy, wd[2]), add(xz, wd[1])],
+                       [add(xy, wd[2]), neg(add(xx, zz)), sub(yz, wd[0])],
+                       [sub(xz, wd[1]), add(yz, wd[0]), neg(add(xx, yy))]])
+
+
+def forward_motion(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, vd0=None, use_u=False):
+    """The forward recursion of 5.2.10 (and of Newton-Euler): yields, joint by joint, the angular
+    velocity w, angular acceleration wd and origin acceleration vd of frame i in its own axes, and
+    (with use_u) Khalil's U_i. qd/qdd None mean zero; vd0 is the base acceleration (-g or 0)."""
+    w, wd = [0.0] * 3, [0.0] * 3
+    vd = list(vd0) if vd0 is not None else [0.0] * 3
+    U = None
     for i, jt in enumerate(ch.joints):
         c, s = trig.c[i], trig.s[i]
         P = origin(jt, trig.d[i])
-        vd = to_child(jt, c, s, vadd(vd, cross(wd, P), cross(w, cross(w, P))))
+        # transport to O_i: vd + wd x P + w x (w x P) = vd + U P
+        tr = matvec(U, P) if U is not None else vadd(cross(wd, P), cross(w, cross(w, P)))
+        vd = to_child(jt, c, s, vadd(vd, tr))
         w_in = to_child(jt, c, s, w)
         wd = to_child(jt, c, s, wd)
-        if jt.revolute:
-            wd = [add(wd[0], mul(w_in[1], qd[i])), sub(wd[1], mul(w_in[0], qd[i])), wd[2]]
-            w = [w_in[0], w_in[1], add(w_in[2], qd[i])]
-        else:
+        dq = qd[i] if qd is not None else 0.0
+        ddq = qdd[i] if qdd is not None else 0.0
+        if jt.revolute:      # w x qd z, qdd z
+            wd = [add(wd[0], mul(w_in[1], dq)), sub(wd[1], mul(w_in[0], dq)), add(wd[2], ddq)]
+            w = [w_in[0], w_in[1], add(w_in[2], dq)]
+        else:                # 2 w x qd z, qdd z
             w = w_in
-            vd = [add(vd[0], mul(2.0, mul(w[1], qd[i]))), sub(vd[1], mul(2.0, mul(w[0], qd[i]))), vd[2]]
+            vd = [add(vd[0], mul(2.0, mul(w[1], dq))), sub(vd[1], mul(2.0, mul(w[0], dq))), add(vd[2], ddq)]
         w, wd, vd = var_vec(B, w), var_vec(B, wd), var_vec(B, vd)
+        if use_u:
+            U = u_matrix(B, w, wd)
+        yield i, w, wd, vd, U
+
+
+def jacobian_dot_qd_recursive(ch: Chain, B, trig: JointTrig, R_n, qd):
+    """J-dot q-dot as the thesis computes it (5.2.10-5.2.11): the forward acceleration recursion in
+    the joint frames with qdd = 0 and no gravity, then rotated to the base by R_n (level 0-2)."""
+    for _, w, wd, vd, _ in forward_motion(ch, B, trig, qd):
+        pass
     P = list(ch.tool_p)
     a_lin = var_vec(B, vadd(vd, cross(wd, P), cross(w, cross(w, P))))
     return matvec(R_n, a_lin) + matvec(R_n, wd)
