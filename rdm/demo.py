@@ -6,7 +6,6 @@ forward dynamics, whose energy balance is plotted to runs/demo/free_fall.png.
 """
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
 

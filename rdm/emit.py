@@ -9,7 +9,7 @@ from pathlib import Path
 
 import jinja2
 
-from . import __version__, ir
+from . import ir
 
 _TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).parent / "templates"),
                                 trim_blocks=True, lstrip_blocks=False, keep_trailing_newline=True,

@@ -9,7 +9,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import ROBOTS, BACKENDS, get_robot, random_q
+from conftest import BACKENDS, get_robot, random_q
 from rdm.derive.chain import chain
 from rdm.derive.functions import BY_NAME, SPECS, derive
 from rdm.symbolic.numeric import NumericBackend

@@ -2,10 +2,9 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 import reference as ref
-from conftest import get_robot, random_states, rel_err
+from conftest import random_states, rel_err
 
 
 def test_mass_matrix_symmetric_positive_definite(robot, states):

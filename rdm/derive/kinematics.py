@@ -6,7 +6,7 @@ or +-90 deg and a few multiplications otherwise.
 """
 from __future__ import annotations
 
-from .algebra import add, cross, matTvec, matvec, mul, neg, sub, var_mat, var_vec, vadd, vsub
+from .algebra import add, cross, matvec, mul, neg, sub, var_mat, var_vec, vadd, vsub
 from .chain import Chain
 
 
