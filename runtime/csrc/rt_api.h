@@ -37,7 +37,7 @@ typedef struct rt_sim {
     int kinematic;              /* 1: arm + inverse dynamics replaced by double integrators (Fig 5.4) */
     double h_max;               /* longest RK4 step [s] */
     int friction;
-    double f_coul[RT_N], f_brk[RT_N], f_visc[RT_N], v_eps;
+    double f_coul[RT_N], f_brk[RT_N], f_visc[RT_N], v_eps, v_s;
     int actuators;
     double kt[RT_N], imax[RT_N], amp_gain, dac_vmax;
     int dac_bits;

@@ -1,0 +1,236 @@
+"""Scenario files: YAML describing the arm's initial state, {C}, the environment, plant, sensor,
+controller, the task (a PPTF file or an inline YAML task) and named variants. Every key is checked;
+a bad file gets a one-line `RdmInputError` naming the line and the field.
+
+    scenario: table5-3                 # name (used for the output directory)
+    description: ...
+    task: table5-3.pptf                # PPTF/YAML task file relative to this file, or {segments: [...]}
+    duration_s: 13                     # default: final time of the last segment
+    initial: {q_deg: [7 angles]}       # or q: [rad]; qd: [rad/s] (default 0)
+    cframe: {origin: tool | [x, y, z], offset: [dx, dy, dz], rpy_deg: [g, b, a]}
+                                       # {C} in {R1}; origin 'tool' = the tool point at the initial q
+    environment:
+      surface: {frame: C | base, point: [..], normal: [..] (out of the surface), stiffness: N/m,
+                damping: N s/m, friction: mu, v_reg: m/s}
+      external_force: {start_s, end_s, force: [fx, fy, fz]}   # on the tool, axes of {C}
+    plant: {model: dynamic | kinematic, rate_hz: 1000, friction: true, actuators: true, encoders: true,
+            v_eps: 1e-4, stribeck_velocity: 0.01}
+    sensor: {filter: none|500|125|31.25|7.81, noise_n: 0, noise_nm: 0, adc: true, overload_fault: true,
+             nan_at_s: null}
+    controller: {mode: modified | original, rate_hz: 200, jitter_s: [min, max] | null, kp: 100 | [6],
+                 kv: 20 | [6], lambda: 10 (original: 0), wp: 1000 | [3], wo: 100 | [3], wv: 1 | [n],
+                 friction_compensation: false,
+                 jla: {enabled, margin_deg, buffer_deg, w0, kp, kv}, dt_max_s: 0.05}
+    variants: {name: {overrides of the keys above}, ...}   # default: one variant 'default'
+    plot: force | self-motion | impedance | surface
+    ideal: false                       # also compute the ideal 1-DOF impedance response
+    seed: 1
+"""
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from rdm.errors import RdmInputError
+
+from . import sensor as sensor_mod
+from . import task as task_mod
+from .frames import rpy
+from .yamlio import Doc, Fields
+
+TOP = {"scenario", "description", "task", "duration_s", "initial", "cframe", "environment", "plant", "sensor",
+       "controller", "variants", "plot", "ideal", "seed"}
+OVERRIDABLE = TOP - {"scenario", "description", "variants", "plot"}
+PLOTS = ("force", "self-motion", "impedance", "surface")
+DEG = math.pi / 180.0
+
+
+@dataclass
+class Surface:
+    point: np.ndarray         # base coordinates
+    normal: np.ndarray        # unit, out of the surface, base axes
+    stiffness: float
+    damping: float = 0.0
+    friction: float = 0.0
+    v_reg: float = 0.005
+
+
+@dataclass
+class ExternalForce:
+    start: float
+    end: float
+    force_c: np.ndarray       # on the tool, axes of {C}
+
+
+@dataclass
+class RunConfig:
+    name: str                 # variant
+    task: task_mod.Task
+    duration: float
+    q0: np.ndarray
+    qd0: np.ndarray
+    cframe: dict              # origin ('tool' or array), offset, R
+    surface: Surface | None
+    surface_frame: str
+    external: ExternalForce | None
+    plant: dict
+    sensor: dict
+    controller: dict
+    ideal: bool
+    seed: int
+    source: str = ""
+    extra: dict = field(default_factory=dict)
+
+
+@dataclass
+class Scenario:
+    name: str
+    description: str
+    plot: str
+    runs: list                # RunConfig per variant, in file order
+    source: str
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def parse_scenario(doc: Doc, dof: int, base_dir: Path) -> Scenario:
+    top = Fields(doc, (), TOP, ("scenario", "task"))
+    name = top.string("scenario")
+    desc = str(top.obj.get("description", "") or "")
+    plot = top.string("plot", "force", PLOTS)
+    variants = top.obj.get("variants") or {"default": {}}
+    if not isinstance(variants, dict) or not variants:
+        top.fail("variants", "expected a mapping of variant name -> overrides")
+    base = {k: v for k, v in doc.data.items() if k in OVERRIDABLE}
+    runs = []
+    for vname, over in variants.items():
+        over = over or {}
+        if not isinstance(over, dict):
+            doc.fail(("variants", vname), "expected a mapping of overrides")
+        for k in over:
+            if k not in OVERRIDABLE:
+                doc.fail(("variants", vname, k), f"cannot be overridden (allowed: {', '.join(sorted(OVERRIDABLE))})")
+        merged = _merge(base, over)
+        lines = dict(doc.lines)
+        for path, line in doc.lines.items():
+            if len(path) > 2 and path[:2] == ("variants", vname):
+                lines[path[2:]] = line
+        runs.append(_parse_run(Doc(merged, lines, doc.source), str(vname), dof, base_dir))
+    return Scenario(name, desc, plot, runs, doc.source)
+
+
+def _parse_run(doc: Doc, vname: str, dof: int, base_dir: Path) -> RunConfig:
+    top = Fields(doc, (), None)
+    # task
+    traw = doc.data.get("task")
+    if isinstance(traw, str):
+        tpath = (base_dir / traw) if not Path(traw).is_absolute() else Path(traw)
+        if not tpath.is_file():
+            top.fail("task", f"task file not found: {tpath}")
+        task = task_mod.load_task(tpath)
+    elif isinstance(traw, dict):
+        task = task_mod.parse_yaml_task(doc, ("task",))
+    else:
+        top.fail("task", "expected a task file name or an inline task {segments: [...]}")
+    duration = top.number("duration_s", task.duration, positive=True)
+    # initial state
+    ini = top.sub("initial", {"q_deg", "q", "qd"})
+    if ini.has("q_deg") == ini.has("q"):
+        ini.fail("q_deg", "give exactly one of q_deg (degrees) or q (radians)")
+    q0 = np.array(ini.vector("q_deg", dof)) * DEG if ini.has("q_deg") else np.array(ini.vector("q", dof))
+    qd0 = np.array(ini.vector("qd", dof, [0.0] * dof))
+    # {C}
+    cf = top.sub("cframe", {"origin", "offset", "rpy_deg"})
+    origin = cf.obj.get("origin", "tool")
+    if origin != "tool":
+        origin = np.array(cf.vector("origin", 3))
+    cframe = {"origin": origin, "offset": np.array(cf.vector("offset", 3, [0, 0, 0])),
+              "R": rpy(*(np.array(cf.vector("rpy_deg", 3, [0, 0, 0])) * DEG))}
+    # environment
+    env = top.sub("environment", {"surface", "external_force"})
+    surface, sframe = None, "C"
+    if env.has("surface"):
+        sf = env.sub("surface", {"frame", "point", "normal", "stiffness", "damping", "friction", "v_reg"},
+                     ("point", "normal", "stiffness"))
+        sframe = sf.string("frame", "C", ("C", "base"))
+        n = np.array(sf.vector("normal", 3))
+        if np.linalg.norm(n) < 1e-9:
+            sf.fail("normal", "must be a non-zero vector")
+        surface = Surface(np.array(sf.vector("point", 3)), n / np.linalg.norm(n), sf.number("stiffness", positive=True),
+                          sf.number("damping", 0.0, minimum=0.0), sf.number("friction", 0.0, minimum=0.0),
+                          sf.number("v_reg", 0.005, positive=True))
+    external = None
+    if env.has("external_force"):
+        ef = env.sub("external_force", {"start_s", "end_s", "force"}, ("start_s", "force"))
+        start = ef.number("start_s", minimum=0.0)
+        end = ef.number("end_s", math.inf)
+        if end <= start:
+            ef.fail("end_s", f"must be after start_s ({start:g}), got {end:g}")
+        external = ExternalForce(start, end, np.array(ef.vector("force", 3)))
+    # plant
+    pl = top.sub("plant", {"model", "rate_hz", "friction", "actuators", "encoders", "v_eps", "stribeck_velocity"})
+    plant = {"model": pl.string("model", "dynamic", ("dynamic", "kinematic")),
+             "rate_hz": pl.number("rate_hz", 1000.0, minimum=1000.0),
+             "friction": pl.boolean("friction", True), "actuators": pl.boolean("actuators", True),
+             "encoders": pl.boolean("encoders", True), "v_eps": pl.number("v_eps", 1e-4, positive=True),
+             "v_s": pl.number("stribeck_velocity", 0.01, positive=True)}
+    # sensor
+    se = top.sub("sensor", {"filter", "noise_n", "noise_nm", "adc", "overload_fault", "nan_at_s"})
+    filt = se.obj.get("filter", "7.81")
+    filt = str(filt) if not isinstance(filt, bool) else filt
+    if filt not in sensor_mod.FILTERS:
+        se.fail("filter", f"must be one of {', '.join(sensor_mod.FILTERS)} (JR3 cascade, Hz), got {filt!r}")
+    sensor = {"filter": filt, "noise_n": se.number("noise_n", 0.0, minimum=0.0),
+              "noise_nm": se.number("noise_nm", 0.0, minimum=0.0), "adc": se.boolean("adc", True),
+              "overload_fault": se.boolean("overload_fault", True),
+              "nan_at_s": se.number("nan_at_s", math.inf, minimum=0.0)}
+    # controller
+    co = top.sub("controller", {"mode", "rate_hz", "jitter_s", "kp", "kv", "lambda", "wp", "wo", "wv",
+                                "friction_compensation", "jla", "dt_max_s"})
+    mode = co.string("mode", "modified", ("modified", "original"))
+    ctrl = {"mode": mode,
+            "rate_hz": co.number("rate_hz", 200.0, positive=True),
+            "kp": co.vector("kp", 6, [100.0] * 6, broadcast=True, minimum=0.0),
+            "kv": co.vector("kv", 6, [20.0] * 6, broadcast=True, minimum=0.0),
+            # lambda = 10 (5.4.2.1: 7.5-12.5 suits most cases); the original AHIC has no damping
+            "lambda": co.number("lambda", 10.0 if mode == "modified" else 0.0, minimum=0.0),
+            "wp": co.vector("wp", 3, [1000.0] * 3, broadcast=True, minimum=0.0),
+            "wo": co.vector("wo", 3, [100.0] * 3, broadcast=True, minimum=0.0),
+            "wv": co.vector("wv", dof, [1.0] * dof, broadcast=True, positive=True),
+            "friction_compensation": co.boolean("friction_compensation", False),
+            "dt_max_s": co.number("dt_max_s", 0.05, positive=True)}
+    jit = co.obj.get("jitter_s")
+    if jit is not None:
+        jit = co.vector("jitter_s", 2, positive=True)
+        if jit[1] < jit[0]:
+            co.fail("jitter_s", f"expected [min, max] with min <= max, got {jit}")
+    ctrl["jitter_s"] = jit
+    jl = co.sub("jla", {"enabled", "margin_deg", "buffer_deg", "w0", "kp", "kv"})
+    ctrl["jla"] = {"enabled": jl.boolean("enabled", True), "margin": jl.number("margin_deg", 5.0, minimum=0.0) * DEG,
+                   "buffer": jl.number("buffer_deg", 5.0, positive=True) * DEG, "w0": jl.number("w0", 1000.0, minimum=0.0),
+                   "kp": jl.number("kp", 100.0, minimum=0.0), "kv": jl.number("kv", 20.0, minimum=0.0)}
+    seed = int(top.number("seed", 1.0, minimum=0.0, integer=True))
+    ideal = top.boolean("ideal", False)
+    return RunConfig(vname, task, duration, q0, qd0, cframe, surface, sframe, external, plant, sensor, ctrl,
+                     ideal, seed, doc.source)
+
+
+def load_scenario(path, dof: int) -> Scenario:
+    from . import yamlio
+    path = Path(path)
+    doc = yamlio.load(path)
+    if not isinstance(doc.data, dict):
+        raise RdmInputError("document", "expected a mapping (scenario: ..., task: ..., ...)", str(path))
+    return parse_scenario(doc, dof, path.parent)

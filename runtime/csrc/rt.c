@@ -1,0 +1,815 @@
+/* rt.c -- inner loop of the runtime: modified/original AHIC controller step and the REDIESTRO plant.
+ *
+ * Compiled together with the generated kernels (<robot>.c) by runtime/core.py; rt_cfg.h (written
+ * there) maps RT_<kernel> to <robot>_<kernel> and defines RT_N. Python does the set-up (task
+ * parsing, trajectory coefficients, parameters), logging and plots; this file only runs the loop.
+ * Every algorithm here has a readable Python twin used by the tests:
+ *   TG            runtime/trajectory.py   (5.2.1, A.2.2.1, Appendix C)
+ *   AHIC + ERC    runtime/ahic.py         (5.2.2-5.2.3, Table 5-2)
+ *   RR + JLA      runtime/redundancy.py   (5.2.4-5.2.7, 5.4.3, 2.4.4)
+ *   plant         runtime/plant.py        (5.4.1, Tables B-5/B-6)
+ *   JR3 sensor    runtime/sensor.py       (6.3.3, Table B-6)
+ * C99, no allocation, no globals.
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <string.h>
+#include <stdio.h>
+#include <time.h>
+#include "rt_cfg.h"
+#include "rt_api.h"
+
+#define N RT_N
+#define RT_PI 3.14159265358979323846
+/* segment row layout, see trajectory.py */
+#define SG_T0 0
+#define SG_T1 1
+#define SG_PF 2
+#define SG_OF 3
+#define SG_S 4
+#define SG_M 10
+#define SG_B 16
+#define SG_K 22
+#define SG_F 28
+#define SG_C 34
+#define SEGW 70
+/* log row layout, see loop.py LOG_COLUMNS */
+#define LG_T 0
+#define LG_SEG 1
+#define LG_NSTUCK 2
+#define LG_Q 3
+#define LG_QD (LG_Q + N)
+#define LG_QM (LG_QD + N)
+#define LG_QDM (LG_QM + N)
+#define LG_TAUC (LG_QDM + N)
+#define LG_TAU (LG_TAUC + N)
+#define LG_QDDT (LG_TAU + N)
+#define LG_P (LG_QDDT + N)
+#define LG_PD (LG_P + 3)
+#define LG_PT (LG_PD + 3)
+#define LG_EO (LG_PT + 3)
+#define LG_F (LG_EO + 3)
+#define LG_FM (LG_F + 3)
+#define LOGW (LG_FM + 3)
+
+int rt_segw(void) { return SEGW; }
+int rt_logw(void) { return LOGW; }
+
+/* ------------------------------------------------------------------ small linear algebra */
+
+static void mv3(const double *R, const double *x, double *y)         /* y = R x */
+{
+    int i;
+    for (i = 0; i < 3; i++) y[i] = R[3 * i] * x[0] + R[3 * i + 1] * x[1] + R[3 * i + 2] * x[2];
+}
+
+static void mtv3(const double *R, const double *x, double *y)        /* y = R^T x */
+{
+    int i;
+    for (i = 0; i < 3; i++) y[i] = R[i] * x[0] + R[3 + i] * x[1] + R[6 + i] * x[2];
+}
+
+static void mm3(const double *A, const double *B, double *C)         /* C = A B */
+{
+    int i, j;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            C[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
+}
+
+static void mtm3(const double *A, const double *B, double *C)        /* C = A^T B */
+{
+    int i, j;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            C[3 * i + j] = A[i] * B[j] + A[3 + i] * B[3 + j] + A[6 + i] * B[6 + j];
+}
+
+/* e = vect(A B^T) = k sin(theta) of the rotation taking B to A (3.3.2.2, C.6) */
+static void orient_err(const double *A, const double *B, double *e)
+{
+    double E[9];
+    int i, j;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            E[3 * i + j] = A[3 * i] * B[3 * j] + A[3 * i + 1] * B[3 * j + 1] + A[3 * i + 2] * B[3 * j + 2];
+    e[0] = 0.5 * (E[7] - E[5]);
+    e[1] = 0.5 * (E[2] - E[6]);
+    e[2] = 0.5 * (E[3] - E[1]);
+}
+
+/* R = expm([phi]x) (Rodrigues, C.4) */
+static void expso3(const double *phi, double *R)
+{
+    double th2 = phi[0] * phi[0] + phi[1] * phi[1] + phi[2] * phi[2], a, b, th;
+    if (th2 < 1e-16) {
+        a = 1.0 - th2 / 6.0;
+        b = 0.5 - th2 / 24.0;
+    } else {
+        th = sqrt(th2);
+        a = sin(th) / th;
+        b = (1.0 - cos(th)) / th2;
+    }
+    R[0] = 1.0 - b * (phi[1] * phi[1] + phi[2] * phi[2]);
+    R[4] = 1.0 - b * (phi[0] * phi[0] + phi[2] * phi[2]);
+    R[8] = 1.0 - b * (phi[0] * phi[0] + phi[1] * phi[1]);
+    R[1] = -a * phi[2] + b * phi[0] * phi[1];
+    R[3] = a * phi[2] + b * phi[0] * phi[1];
+    R[2] = a * phi[1] + b * phi[0] * phi[2];
+    R[6] = -a * phi[1] + b * phi[0] * phi[2];
+    R[5] = -a * phi[0] + b * phi[1] * phi[2];
+    R[7] = a * phi[0] + b * phi[1] * phi[2];
+}
+
+static void orthonormalise(double *R)                                /* Gram-Schmidt on rows */
+{
+    double n;
+    int j;
+    n = sqrt(R[0] * R[0] + R[1] * R[1] + R[2] * R[2]);
+    for (j = 0; j < 3; j++) R[j] /= n;
+    n = R[0] * R[3] + R[1] * R[4] + R[2] * R[5];
+    for (j = 0; j < 3; j++) R[3 + j] -= n * R[j];
+    n = sqrt(R[3] * R[3] + R[4] * R[4] + R[5] * R[5]);
+    for (j = 0; j < 3; j++) R[3 + j] /= n;
+    R[6] = R[1] * R[5] - R[2] * R[4];
+    R[7] = R[2] * R[3] - R[0] * R[5];
+    R[8] = R[0] * R[4] - R[1] * R[3];
+}
+
+/* Solve A x = b for the m x m SPD matrix A (row-major, stride m) by Cholesky A = L L^T,
+ * L y = b, L^T x = y (5.2.6-5.2.7). A is overwritten by L. Returns 0, or -1 if not positive definite. */
+static int chol_solve(double *A, int m, double *b)
+{
+    int i, j, k;
+    double s;
+    for (j = 0; j < m; j++) {
+        s = A[j * m + j];
+        for (k = 0; k < j; k++) s -= A[j * m + k] * A[j * m + k];
+        if (!(s > 0.0)) return -1;
+        A[j * m + j] = sqrt(s);
+        for (i = j + 1; i < m; i++) {
+            s = A[i * m + j];
+            for (k = 0; k < j; k++) s -= A[i * m + k] * A[j * m + k];
+            A[i * m + j] = s / A[j * m + j];
+        }
+    }
+    for (i = 0; i < m; i++) {
+        s = b[i];
+        for (k = 0; k < i; k++) s -= A[i * m + k] * b[k];
+        b[i] = s / A[i * m + i];
+    }
+    for (i = m - 1; i >= 0; i--) {
+        s = b[i];
+        for (k = i + 1; k < m; k++) s -= A[k * m + i] * b[k];
+        b[i] = s / A[i * m + i];
+    }
+    return 0;
+}
+
+static int finite_vec(const double *x, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (!isfinite(x[i])) return 0;
+    return 1;
+}
+
+static double sgn(double x) { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }
+
+/* uniform in [-1, 1) (xorshift64*) */
+static double urand(unsigned long long *st)
+{
+    unsigned long long x = *st;
+    x ^= x >> 12;
+    x ^= x << 25;
+    x ^= x >> 27;
+    *st = x;
+    return (double)((x * 2685821657736338717ULL) >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+}
+
+/* ------------------------------------------------------------------ trajectory generator */
+
+/* Fifth-order segments (TgFifth, Figure A.8): out = [seg, Pd(3), Vd(3), Ad(3), K(3), Kd(3), Kdd(3)],
+ * positions in {C}, K the angle-axis vector of the desired {T} orientation in {C} (Appendix C). */
+void rt_tg_eval(const rt_sim *s, double t, double *out)
+{
+    int a, k = 0;
+    const double *g, *c;
+    double tau, T, hold;
+    while (k < s->nseg - 1 && t >= s->seg[k * SEGW + SG_T1]) k++;
+    g = s->seg + k * SEGW;
+    T = g[SG_T1] - g[SG_T0];
+    tau = t - g[SG_T0];
+    hold = 1.0;
+    if (tau < 0.0) tau = 0.0;
+    if (tau >= T) {
+        tau = T;
+        hold = 0.0;          /* after the last segment: hold the final pose */
+    }
+    out[0] = k;
+    for (a = 0; a < 6; a++) {
+        int base = a < 3 ? 1 + a : 10 + (a - 3);
+        c = g + SG_C + 6 * a;
+        out[base] = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))));
+        out[base + 3] = hold * (c[1] + tau * (2 * c[2] + tau * (3 * c[3] + tau * (4 * c[4] + tau * 5 * c[5]))));
+        out[base + 6] = hold * (2 * c[2] + tau * (6 * c[3] + tau * (12 * c[4] + tau * 20 * c[5])));
+    }
+}
+
+/* ------------------------------------------------------------------ controller step */
+
+void rt_reset(rt_sim *s, double t0, const double *q0, const double *qd0)
+{
+    int i;
+    s->t = t0;
+    for (i = 0; i < N; i++) {
+        s->q[i] = q0[i];
+        s->qd[i] = qd0[i];
+        s->tau_app[i] = 0.0;
+        s->qdd_cmd[i] = 0.0;
+        s->stuck[i] = 0;
+        s->dir[i] = 0.0;
+    }
+    s->c_init = 0;
+    s->c_steps = 0;
+    s->c_dt_clamped = 0;
+    s->fault = 0;
+    s->msg[0] = 0;
+    memset(s->fs_y, 0, sizeof s->fs_y);
+    memset(s->fs_Flast, 0, sizeof s->fs_Flast);
+    s->fs_tlast = t0;
+    s->fs_tick = (long)floor(t0 * s->fs_rate);
+    s->tm_prev = t0;
+}
+
+/* One control period. t: time [s]; dt: measured period since the previous call (E.2.1; <= 0 or
+ * non-finite is treated as 0, i.e. the integrators hold); qm, qdm: measured joint angles and rates;
+ * wt: measured wrench [f; n] exerted by the robot on the environment, tool axes {T}.
+ * Writes the torque command and returns 0, or -1 if the RR matrix is not positive definite. */
+int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double *qdm, const double *wt, double *tau)
+{
+    double p[3], R[9], J[6 * N], a[6];
+    double P[3], V[3], Rct[9], w[3], Fe[3], Ne[3], fb[6];
+    double tg[19], Rd[9], wd[3], wdd[3];
+    double Ar[3], Or[3], xp[3], xo[3], tmp[3];
+    double A[N * N], b[N], qdd[N];
+    const double *g;
+    double S[6], M[6], B[6], K[6], F[6], wpe[3], woe[3];
+    int i, j, k;
+
+    if (!(dt > 0.0) || !isfinite(dt)) dt = 0.0;
+    if (dt > s->dt_max) {
+        dt = s->dt_max;
+        s->c_dt_clamped++;
+    }
+    /* forward kinematics, Jacobian and Jdot qdot at the measured state (5.2.4) */
+    RT_pose_jacobian_jdot(qm, qdm, p, R, J, a);
+    /* frames (5.2.2): position/force in {C}, orientation/torque in {Ci} (axes of {C}) */
+    for (i = 0; i < 3; i++) tmp[i] = p[i] - s->pC[i];
+    mtv3(s->RC, tmp, P);
+    for (i = 0; i < 3; i++) {
+        double v = 0.0, o = 0.0;
+        for (j = 0; j < N; j++) {
+            v += J[i * N + j] * qdm[j];
+            o += J[(3 + i) * N + j] * qdm[j];
+        }
+        xp[i] = v;
+        xo[i] = o;
+    }
+    mtv3(s->RC, xp, V);
+    mtv3(s->RC, xo, w);
+    mtm3(s->RC, R, Rct);
+    mv3(R, wt, fb);
+    mv3(R, wt + 3, fb + 3);
+    mtv3(s->RC, fb, Fe);
+    mtv3(s->RC, fb + 3, Ne);
+    /* desired trajectory (TG) and the active segment's impedance (A.2.2.1) */
+    rt_tg_eval(s, t, tg);
+    k = (int)tg[0];
+    g = s->seg + k * SEGW;
+    for (i = 0; i < 6; i++) {
+        S[i] = g[SG_S + i];
+        M[i] = g[SG_M + i];
+        B[i] = g[SG_B + i];
+        K[i] = g[SG_K + i];
+        F[i] = g[SG_F + i];
+    }
+    expso3(tg + 10, Rd);
+    RT_angle_axis_rates(tg + 10, tg + 13, tg + 16, wd, wdd);   /* ddAA2alpha (Appendix C) */
+
+    if (!s->c_init) {            /* the target trajectory starts at the measured pose */
+        for (i = 0; i < 3; i++) {
+            s->Pt[i] = P[i];
+            s->Vt[i] = V[i];
+            s->Wt[i] = w[i];
+            s->At[i] = 0.0;
+            s->Wdt[i] = 0.0;
+        }
+        memcpy(s->Rt, Rct, sizeof Rct);
+        s->c_init = 1;
+        dt = 0.0;
+    }
+    if (s->mode == 1) {
+        /* modified AHIC (Table 5-2): integrate X^t over the measured period with the acceleration of
+         * the previous step (trapezoidal on position), then the new target acceleration */
+        if (dt > 0.0) {
+            double phi[3], dR[9], Rn[9];
+            for (i = 0; i < 3; i++) {
+                double v1 = s->Vt[i] + dt * s->At[i];
+                double w1 = s->Wt[i] + dt * s->Wdt[i];
+                s->Pt[i] += 0.5 * dt * (s->Vt[i] + v1);
+                s->Vt[i] = v1;
+                phi[i] = 0.5 * dt * (s->Wt[i] + w1);
+                s->Wt[i] = w1;
+            }
+            expso3(phi, dR);
+            mm3(dR, s->Rt, Rn);
+            orthonormalise(Rn);
+            memcpy(s->Rt, Rn, sizeof Rn);
+        }
+        orient_err(s->Rt, Rd, tmp);                           /* e_o of X^t */
+        for (i = 0; i < 3; i++) {
+            /* (5.2.2) and (5.2.3) with X^t in place of X */
+            s->At[i] = (-Fe[i] + (1.0 - S[i]) * F[i] - B[i] * (s->Vt[i] - S[i] * tg[4 + i])
+                        - K[i] * S[i] * (s->Pt[i] - tg[1 + i])) / M[i] + S[i] * tg[7 + i];
+            s->Wdt[i] = (-Ne[i] + (1.0 - S[3 + i]) * F[3 + i] - B[3 + i] * (s->Wt[i] - S[3 + i] * wd[i])
+                         - K[3 + i] * S[3 + i] * tmp[i]) / M[3 + i] + S[3 + i] * wdd[i];
+        }
+        /* error reference controller: Xdd^r = Xdd^t + Kv (Xd^t - Xd) + Kp (X^t - X) */
+        orient_err(s->Rt, Rct, tmp);
+        for (i = 0; i < 3; i++) {
+            Ar[i] = s->At[i] + s->kv[i] * (s->Vt[i] - V[i]) + s->kp[i] * (s->Pt[i] - P[i]);
+            Or[i] = s->Wdt[i] + s->kv[3 + i] * (s->Wt[i] - w[i]) + s->kp[3 + i] * tmp[i];
+        }
+    } else {
+        /* original AHIC (5.2.2, 5.2.3): target acceleration from the measured state, no ERC */
+        orient_err(Rct, Rd, tmp);
+        for (i = 0; i < 3; i++) {
+            Ar[i] = (-Fe[i] + (1.0 - S[i]) * F[i] - B[i] * (V[i] - S[i] * tg[4 + i])
+                     - K[i] * S[i] * (P[i] - tg[1 + i])) / M[i] + S[i] * tg[7 + i];
+            Or[i] = (-Ne[i] + (1.0 - S[3 + i]) * F[3 + i] - B[3 + i] * (w[i] - S[3 + i] * wd[i])
+                     - K[3 + i] * S[3 + i] * tmp[i]) / M[3 + i] + S[3 + i] * wdd[i];
+            s->Pt[i] = P[i];
+            s->Vt[i] = V[i];
+            s->At[i] = Ar[i];
+        }
+        memcpy(s->Rt, Rct, sizeof Rct);
+    }
+    /* redundancy resolution at the acceleration level (5.2.4 with 5.4.3):
+     * A = Jp^T Wp Jp + Jo^T Wo Jo + Wv + Wc,
+     * b = Jp^T Wp (Pdd - Jp_dot qd) + Jo^T Wo (wd - Jo_dot qd) - lambda Wv qd + Wc Zdd^t (all in base axes) */
+    mv3(s->RC, Ar, tmp);
+    for (i = 0; i < 3; i++) xp[i] = tmp[i] - a[i];
+    mv3(s->RC, Or, tmp);
+    for (i = 0; i < 3; i++) xo[i] = tmp[i] - a[3 + i];
+    for (i = 0; i < 3; i++) {
+        wpe[i] = g[SG_PF] > 0.5 ? s->wp[i] : 0.0;
+        woe[i] = g[SG_OF] > 0.5 ? s->wo[i] : 0.0;
+    }
+    for (i = 0; i < N; i++) {
+        double bi = 0.0;
+        for (k = 0; k < 3; k++) bi += J[k * N + i] * wpe[k] * xp[k] + J[(3 + k) * N + i] * woe[k] * xo[k];
+        b[i] = bi - s->lam * s->wv[i] * qdm[i];
+        for (j = 0; j <= i; j++) {
+            double aij = 0.0;
+            for (k = 0; k < 3; k++)
+                aij += J[k * N + i] * wpe[k] * J[k * N + j] + J[(3 + k) * N + i] * woe[k] * J[(3 + k) * N + j];
+            A[i * N + j] = aij;
+            A[j * N + i] = aij;
+        }
+        A[i * N + i] += s->wv[i];
+    }
+    if (s->jla) {
+        /* joint-limit avoidance as an inequality task, J_c = e_i (2.4.3), cosine buffer weight (2.4.4),
+         * target acceleration Zdd_i = -Kv qd_i - Kp (q_i - q_m) (5.2.5) */
+        for (i = 0; i < N; i++) {
+            double wc = 0.0, qlim = 0.0, d;
+            if (qm[i] > s->jl_hi[i] - s->jl_buf) {
+                qlim = s->jl_hi[i];
+                d = s->jl_hi[i] - qm[i];
+            } else if (qm[i] < s->jl_lo[i] + s->jl_buf) {
+                qlim = s->jl_lo[i];
+                d = qm[i] - s->jl_lo[i];
+            } else
+                continue;
+            wc = d < 0.0 ? 0.5 * s->jl_w0 : 0.25 * s->jl_w0 * (1.0 + cos(RT_PI * d / s->jl_buf));
+            A[i * N + i] += wc;
+            b[i] += wc * (-s->jl_kv * qdm[i] - s->jl_kp * (qm[i] - qlim));
+        }
+    }
+    if (chol_solve(A, N, b) != 0) return -1;
+    memcpy(qdd, b, sizeof qdd);
+    /* linearising inner loop: tau = InvDyn(q, qd, qdd^t, F^) (5.2.13-5.2.14) + f^(qd) (5.2.15) */
+    RT_inverse_dynamics(qm, qdm, qdd, fb, tau);
+    if (s->friccomp)
+        for (i = 0; i < N; i++)
+            tau[i] += s->fc_coul[i] * (fabs(qdm[i]) > s->fc_vdead ? sgn(qdm[i]) : qdm[i] / s->fc_vdead)
+                      + s->fc_visc[i] * qdm[i];
+    memcpy(s->c_tau, tau, sizeof s->c_tau);
+    memcpy(s->c_qdd, qdd, sizeof s->c_qdd);
+    memcpy(s->c_P, P, sizeof P);
+    memcpy(s->c_Pd, tg + 1, sizeof P);
+    memcpy(s->c_Rd, Rd, sizeof Rd);
+    memcpy(s->c_F, Fe, sizeof Fe);
+    memcpy(s->c_F + 3, Ne, sizeof Ne);
+    s->c_seg = (int)tg[0];
+    s->c_steps++;
+    return 0;
+}
+
+/* ------------------------------------------------------------------ plant */
+
+/* Environment wrench exerted by the robot ON the environment at the tool point, base axes:
+ * plane spring/damper (no adhesion) with regularised Coulomb friction, plus a prescribed force
+ * acting on the tool. p, v: tool position and linear velocity. */
+static void contact_wrench(const rt_sim *s, double t, const double *p, const double *v, double *Fb)
+{
+    int i;
+    for (i = 0; i < 6; i++) Fb[i] = 0.0;
+    if (s->surface) {
+        double d = 0.0, vn = 0.0, fn, vt[3], vt2 = 0.0, r;
+        for (i = 0; i < 3; i++) {
+            d += (p[i] - s->s_pt[i]) * s->s_n[i];
+            vn += v[i] * s->s_n[i];
+        }
+        if (d < 0.0) {
+            fn = -s->s_k * d - s->s_c * vn;
+            if (fn < 0.0) fn = 0.0;
+            for (i = 0; i < 3; i++) {
+                vt[i] = v[i] - vn * s->s_n[i];
+                vt2 += vt[i] * vt[i];
+            }
+            r = s->s_mu * fn / sqrt(vt2 + s->s_vreg * s->s_vreg);
+            for (i = 0; i < 3; i++) Fb[i] = -(fn * s->s_n[i] - r * vt[i]);
+        }
+    }
+    if (t >= s->x_t0 && t < s->x_t1)
+        for (i = 0; i < 3; i++) Fb[i] -= s->x_f[i];
+}
+
+/* Tool pose, velocity and the environment wrench at (t, q, qd); R returned for the sensor. */
+static void tool_state(const rt_sim *s, double t, const double *q, const double *qd, double *p, double *R,
+                       double *J, double *Fb)
+{
+    double a[6], v[3];
+    int i, j;
+    RT_pose_jacobian_jdot(q, qd, p, R, J, a);
+    for (i = 0; i < 3; i++) {
+        v[i] = 0.0;
+        for (j = 0; j < N; j++) v[i] += J[i * N + j] * qd[j];
+    }
+    contact_wrench(s, t, p, v, Fb);
+}
+
+/* Solve M qdd = rhs for the joints not stuck (qdd = 0 on stuck joints). Returns holding friction
+ * f_S = M_SF qdd_F - rhs_S on stuck joints in fh (friction torque needed to keep them at rest). */
+static int solve_free(const double *M, const double *rhs, const int *stuck, double *qdd, double *fh)
+{
+    double Mf[N * N], bf[N];
+    int idx[N], m = 0, i, j;
+    for (i = 0; i < N; i++)
+        if (!stuck[i]) idx[m++] = i;
+    for (i = 0; i < m; i++) {
+        bf[i] = rhs[idx[i]];
+        for (j = 0; j < m; j++) Mf[i * m + j] = M[idx[i] * N + idx[j]];
+    }
+    if (m > 0 && chol_solve(Mf, m, bf) != 0) return -1;
+    for (i = 0; i < N; i++) qdd[i] = 0.0;
+    for (i = 0; i < m; i++) qdd[idx[i]] = bf[i];
+    for (i = 0; i < N; i++) {
+        fh[i] = 0.0;
+        if (stuck[i]) {
+            double f = -rhs[i];
+            for (j = 0; j < N; j++) f += M[i * N + j] * qdd[j];
+            fh[i] = f;
+        }
+    }
+    return 0;
+}
+
+/* Joint accelerations of the rigid arm with rotor inertia (M includes armature):
+ * M qdd = tau - C qd - G - J^T F + f_friction (5.2.12). Friction (Table B-5): while sliding
+ * f = -sgn(qd) (Fc + (Fs - Fc) exp(-(qd/v_s)^2)) - Fv qd (Stribeck curve between the stiction Fs and
+ * the Coulomb level Fc); a joint at rest (|qd| < v_eps) stays stuck while the torque needed to hold it
+ * is below its breakaway torque Fs = f_brk (Karnopp-type stick-slip, resolved jointly for all joints).
+ * determine = 1 re-evaluates the stick/slip mode (start of an RK4 step) and zeroes qd of stuck joints. */
+void rt_plant_accel(rt_sim *s, double t, const double *q, double *qd, const double *tau, int determine, double *qdd)
+{
+    double p[3], R[9], J[6 * N], Fb[6], h[N], M[N * N], rhs[N], fh[N];
+    int i, it;
+    if (s->kinematic) {
+        for (i = 0; i < N; i++) qdd[i] = s->qdd_cmd[i];
+        return;
+    }
+    if (determine && s->friction)
+        for (i = 0; i < N; i++) {
+            if (fabs(qd[i]) < s->v_eps) {
+                s->stuck[i] = 1;
+                qd[i] = 0.0;
+            } else {
+                s->stuck[i] = 0;
+                s->dir[i] = sgn(qd[i]);
+            }
+        }
+    if (!s->friction)
+        for (i = 0; i < N; i++) s->stuck[i] = 0;
+    tool_state(s, t, q, qd, p, R, J, Fb);
+    RT_bias_forces(q, qd, Fb, h);
+    RT_mass_matrix(q, M);
+    for (i = 0; i < N; i++) {
+        rhs[i] = tau[i] - h[i];
+        if (s->friction && !s->stuck[i]) {
+            double u = qd[i] / s->v_s;
+            rhs[i] -= s->dir[i] * (s->f_coul[i] + (s->f_brk[i] - s->f_coul[i]) * exp(-u * u)) + s->f_visc[i] * qd[i];
+        }
+    }
+    for (it = 0; it <= N; it++) {
+        int worst = -1;
+        double wr = 1.0;
+        if (solve_free(M, rhs, s->stuck, qdd, fh) != 0) {
+            for (i = 0; i < N; i++) qdd[i] = NAN;
+            return;
+        }
+        if (!determine || !s->friction) break;
+        for (i = 0; i < N; i++)
+            if (s->stuck[i] && fabs(fh[i]) > wr * s->f_brk[i]) {
+                wr = fabs(fh[i]) / (s->f_brk[i] > 0.0 ? s->f_brk[i] : 1e-300);
+                worst = i;
+            }
+        if (worst < 0) break;
+        /* breakaway: the joint slides in the direction of the torque it can no longer hold */
+        s->stuck[worst] = 0;
+        s->dir[worst] = -sgn(fh[worst]);
+        rhs[worst] -= s->f_brk[worst] * s->dir[worst];      /* Stribeck curve at zero rate */
+    }
+}
+
+/* One RK4 step of length dt with the stick/slip mode frozen over the step; a sliding joint whose
+ * velocity reverses within the step is stopped (friction cannot reverse motion). */
+static void rk4_step(rt_sim *s, double dt)
+{
+    double q0[N], v0[N], q1[N], v1[N], k1[N], k2[N], k3[N], k4[N], v2[N], v3[N], v4[N];
+    int i;
+    if (s->kinematic) {      /* exact double integration of the held qdd^t */
+        for (i = 0; i < N; i++) {
+            s->q[i] += dt * (s->qd[i] + 0.5 * dt * s->qdd_cmd[i]);
+            s->qd[i] += dt * s->qdd_cmd[i];
+        }
+        s->t += dt;
+        return;
+    }
+    memcpy(q0, s->q, sizeof q0);
+    rt_plant_accel(s, s->t, q0, s->qd, s->tau_app, 1, k1);
+    memcpy(v0, s->qd, sizeof v0);
+    for (i = 0; i < N; i++) {
+        q1[i] = q0[i] + 0.5 * dt * v0[i];
+        v2[i] = v0[i] + 0.5 * dt * k1[i];
+    }
+    memcpy(v1, v2, sizeof v1);
+    rt_plant_accel(s, s->t + 0.5 * dt, q1, v1, s->tau_app, 0, k2);
+    for (i = 0; i < N; i++) {
+        q1[i] = q0[i] + 0.5 * dt * v2[i];
+        v3[i] = v0[i] + 0.5 * dt * k2[i];
+    }
+    memcpy(v1, v3, sizeof v1);
+    rt_plant_accel(s, s->t + 0.5 * dt, q1, v1, s->tau_app, 0, k3);
+    for (i = 0; i < N; i++) {
+        q1[i] = q0[i] + dt * v3[i];
+        v4[i] = v0[i] + dt * k3[i];
+    }
+    memcpy(v1, v4, sizeof v1);
+    rt_plant_accel(s, s->t + dt, q1, v1, s->tau_app, 0, k4);
+    for (i = 0; i < N; i++) {
+        s->q[i] = q0[i] + dt / 6.0 * (v0[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+        s->qd[i] = v0[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        if (s->friction && !s->stuck[i] && s->qd[i] * s->dir[i] < 0.0) s->qd[i] = 0.0;
+    }
+    s->t += dt;
+}
+
+/* ------------------------------------------------------------------ JR3 sensor */
+
+/* Advance the sensor's 8 kHz sampler and its cascade of first-order low-pass filters (cutoffs
+ * 500, 125, 31.25, 7.81 Hz, 6.3.3) to time t; the true wrench is interpolated linearly between
+ * the previous call and now. F: wrench robot -> environment in tool axes. */
+static void sensor_advance(rt_sim *s, double t, const double *F)
+{
+    long j;
+    int c, k;
+    double span = t - s->fs_tlast;
+    for (j = s->fs_tick + 1; (double)j / s->fs_rate <= t + 1e-12; j++) {
+        double tj = (double)j / s->fs_rate, u = span > 0.0 ? (tj - s->fs_tlast) / span : 1.0;
+        if (u > 1.0) u = 1.0;
+        if (u < 0.0) u = 0.0;
+        for (c = 0; c < 6; c++) {
+            s->fs_y[0][c] = s->fs_Flast[c] + u * (F[c] - s->fs_Flast[c]);
+            for (k = 0; k < 4; k++) s->fs_y[k + 1][c] += s->fs_alpha[k] * (s->fs_y[k][c] - s->fs_y[k + 1][c]);
+        }
+        s->fs_tick = j;
+    }
+    memcpy(s->fs_Flast, F, sizeof s->fs_Flast);
+    s->fs_tlast = t;
+}
+
+/* Sensor output: selected filter stage + uniform noise, ADC quantisation, range limits (Table B-6).
+ * Returns 1 on overload (reading clipped), 0 otherwise. */
+static int sensor_read(rt_sim *s, double t, double *out)
+{
+    int c, over = 0;
+    for (c = 0; c < 6; c++) {
+        double v = s->fs_y[s->fs_stage][c];
+        if (s->fs_noise[c] > 0.0) v += s->fs_noise[c] * urand(&s->rng);
+        if (s->fs_bits > 0) {
+            double lsb = s->fs_range[c] / ldexp(1.0, s->fs_bits - 1);
+            v = lsb * floor(v / lsb + 0.5);
+        }
+        if (v > s->fs_range[c]) {
+            v = s->fs_range[c];
+            over = 1;
+        } else if (v < -s->fs_range[c]) {
+            v = -s->fs_range[c];
+            over = 1;
+        }
+        out[c] = v;
+    }
+    if (t >= s->fs_nan_at) out[2] = NAN;   /* fault injection (tests) */
+    return over;
+}
+
+/* ------------------------------------------------------------------ actuators, encoders */
+
+/* Torque command -> current command -> 12-bit DAC -> current amplifier -> saturated motor torque. */
+void rt_actuate(const rt_sim *s, const double *tau_cmd, double *tau)
+{
+    int i;
+    for (i = 0; i < N; i++) {
+        double cur;
+        if (!s->actuators) {
+            tau[i] = tau_cmd[i];
+            continue;
+        }
+        cur = tau_cmd[i] / s->kt[i];
+        if (s->dac_bits > 0) {
+            double lsb = 2.0 * s->dac_vmax / ldexp(1.0, s->dac_bits), code;
+            double hi = ldexp(1.0, s->dac_bits - 1) - 1.0, lo = -ldexp(1.0, s->dac_bits - 1);
+            code = floor(cur / s->amp_gain / lsb + 0.5);
+            if (code > hi) code = hi;
+            if (code < lo) code = lo;
+            cur = code * lsb * s->amp_gain;
+        }
+        if (cur > s->imax[i]) cur = s->imax[i];
+        if (cur < -s->imax[i]) cur = -s->imax[i];
+        tau[i] = cur * s->kt[i];
+    }
+}
+
+/* Measurements at time t: encoder angles (counts_per_rad quantisation), joint rates by backward
+ * differences of the quantised angles over the measured period, and the JR3 wrench (tool axes). */
+void rt_measure(rt_sim *s, double t, double *qm, double *qdm, double *wt)
+{
+    double p[3], R[9], J[6 * N], Fb[6], Ft[6];
+    int i, over;
+    double dt = t - s->tm_prev;
+    for (i = 0; i < N; i++) {
+        if (s->encoders) {
+            qm[i] = floor(s->q[i] * s->cpr[i]) / s->cpr[i];
+            qdm[i] = dt > 0.0 ? (qm[i] - s->qm_prev[i]) / dt : s->qdm_prev[i];
+        } else {
+            qm[i] = s->q[i];
+            qdm[i] = s->qd[i];
+        }
+        s->qm_prev[i] = qm[i];
+        s->qdm_prev[i] = qdm[i];
+    }
+    if (dt > 0.0) s->tm_prev = t;
+    tool_state(s, t, s->q, s->qd, p, R, J, Fb);
+    memcpy(s->Fb, Fb, sizeof Fb);
+    mtv3(R, Fb, Ft);
+    mtv3(R, Fb + 3, Ft + 3);
+    sensor_advance(s, t, Ft);
+    over = sensor_read(s, t, wt);
+    if (over && s->fs_overload_fault && !s->fault) {
+        s->fault = 3;
+        snprintf(s->msg, sizeof s->msg, "force/torque sensor overload (reading beyond the JR3 range of Table B-6)");
+    }
+}
+
+/* Integrate the plant to t1 with RK4 steps of at most h_max, the torque held (zero-order hold). */
+void rt_plant_advance(rt_sim *s, double t1)
+{
+    double span = t1 - s->t, h, p[3], R[9], J[6 * N], Fb[6], Ft[6];
+    int n, i;
+    if (!(span > 0.0)) return;
+    n = (int)ceil(span / s->h_max - 1e-9);
+    if (n < 1) n = 1;
+    h = span / n;
+    for (i = 0; i < n; i++) {
+        if (i > 0) {         /* feed the sensor at every plant step */
+            tool_state(s, s->t, s->q, s->qd, p, R, J, Fb);
+            mtv3(R, Fb, Ft);
+            mtv3(R, Fb + 3, Ft + 3);
+            sensor_advance(s, s->t, Ft);
+        }
+        rk4_step(s, h);
+    }
+    s->t = t1;
+}
+
+/* ------------------------------------------------------------------ the mixed-rate loop (5.4.1) */
+
+static void set_fault(rt_sim *s, int code, const char *what)
+{
+    if (s->fault) return;
+    s->fault = code;
+    snprintf(s->msg, sizeof s->msg, "%s", what);
+}
+
+/* Run the controller at the instants tk[0..nk-1] (the plant integrated continuously in between) and
+ * write one log row per instant. Returns the number of rows written; on a fault the arm is braked
+ * (joint rates zeroed, zero torque), s->fault/s->msg are set and the loop stops. */
+long rt_run(rt_sim *s, const double *tk, long nk, double *log)
+{
+    double qm[N], qdm[N], wt[6], tau[N], Fc[3], tmp[3], P[3], eo[3], p[3], R[9], J[6 * N], Fb[6], Rct[9];
+    long k;
+    int i, nst;
+    for (k = 0; k < nk; k++) {
+        double t = tk[k], *row = log + k * LOGW;
+        int rc = 0;
+        rt_plant_advance(s, t);
+        rt_measure(s, t, qm, qdm, wt);
+        if (!s->fault && !finite_vec(wt, 6)) set_fault(s, 4, "force/torque sensor returned NaN");
+        if (!s->fault && !(finite_vec(s->q, N) && finite_vec(s->qd, N))) set_fault(s, 5, "plant state is not finite");
+        if (!s->fault)
+            for (i = 0; i < N; i++)
+                if (s->q[i] < s->q_lo[i] || s->q[i] > s->q_hi[i]) {
+                    char b[80];
+                    snprintf(b, sizeof b, "joint %d reached its hard limit (q = %.2f deg)", i + 1, s->q[i] * 180.0 / RT_PI);
+                    set_fault(s, 6, b);
+                    break;
+                }
+        if (!s->fault) {
+            rc = rt_ctrl_step(s, t, k > 0 ? t - tk[k - 1] : 0.0, qm, qdm, wt, tau);
+            if (rc != 0) set_fault(s, 7, "redundancy-resolution matrix not positive definite");
+            else if (!finite_vec(tau, N)) set_fault(s, 8, "controller output is not finite");
+        }
+        memcpy(s->qdd_cmd, s->c_qdd, sizeof s->qdd_cmd);
+        if (s->fault) {
+            for (i = 0; i < N; i++) {
+                tau[i] = 0.0;
+                s->qd[i] = 0.0;     /* brakes on */
+                s->qdd_cmd[i] = 0.0;
+            }
+        }
+        rt_actuate(s, tau, s->tau_app);
+        /* log */
+        tool_state(s, t, s->q, s->qd, p, R, J, Fb);
+        for (i = 0; i < 3; i++) tmp[i] = p[i] - s->pC[i];
+        mtv3(s->RC, tmp, P);
+        mtv3(s->RC, s->Fb, Fc);
+        mtm3(s->RC, R, Rct);
+        orient_err(Rct, s->c_Rd, eo);
+        nst = 0;
+        for (i = 0; i < N; i++) nst += s->stuck[i];
+        row[LG_T] = t;
+        row[LG_SEG] = s->c_seg;
+        row[LG_NSTUCK] = nst;
+        for (i = 0; i < N; i++) {
+            row[LG_Q + i] = s->q[i];
+            row[LG_QD + i] = s->qd[i];
+            row[LG_QM + i] = qm[i];
+            row[LG_QDM + i] = qdm[i];
+            row[LG_TAUC + i] = tau[i];
+            row[LG_TAU + i] = s->tau_app[i];
+            row[LG_QDDT + i] = s->c_qdd[i];
+        }
+        for (i = 0; i < 3; i++) {
+            row[LG_P + i] = P[i];
+            row[LG_PD + i] = s->c_Pd[i];
+            row[LG_PT + i] = s->Pt[i];
+            row[LG_EO + i] = eo[i];
+            row[LG_F + i] = Fc[i];
+            row[LG_FM + i] = s->c_F[i];
+        }
+        if (s->fault) return k + 1;
+    }
+    return nk;
+}
+
+/* Benchmark: time rt_ctrl_step on n recorded inputs, rows of [t, dt, qm(N), qdm(N), wt(6)];
+ * us[i] receives each call's wall time in microseconds. Returns the total. */
+double rt_time_ctrl(rt_sim *s, const double *rows, long n, double *us)
+{
+    struct timespec a, b;
+    double tau[N], tot = 0.0;
+    long i;
+    int w = 2 + 2 * N + 6;
+    for (i = 0; i < n; i++) {
+        const double *r = rows + i * w;
+        clock_gettime(CLOCK_MONOTONIC, &a);
+        rt_ctrl_step(s, r[0], r[1], r + 2, r + 2 + N, r + 2 + 2 * N, tau);
+        clock_gettime(CLOCK_MONOTONIC, &b);
+        us[i] = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
+        tot += us[i];
+    }
+    return tot;
+}

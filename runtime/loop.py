@@ -1,0 +1,178 @@
+"""The mixed-rate simulation loop (5.4.1): the plant integrated continuously (fixed-step RK4, at
+least 1 kHz, the steps ending on the controller's sampling instants) and the controller as a
+discrete block at 200 Hz, or at jittered instants (E.2.1: the real loop ran as fast as the CPU
+allowed and the controller used each measured period). Python sets up the C state (rt_sim) from a
+RunConfig, runs rt_run once and wraps the log; nothing in the loop itself runs in Python.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import plant as plant_mod
+from . import sensor as sensor_mod
+from . import trajectory
+from .config import RunConfig
+from .core import load_core
+from .frames import ConstraintFrame
+
+
+def log_columns(n: int) -> dict:
+    """Log row layout (must match rt.c LG_*): name -> slice."""
+    cols, o = {}, 0
+    for name, w in (("t", 1), ("seg", 1), ("nstuck", 1), ("q", n), ("qd", n), ("qm", n), ("qdm", n),
+                    ("tau_cmd", n), ("tau", n), ("qdd_t", n), ("P", 3), ("Pd", 3), ("Pt", 3), ("eo", 3),
+                    ("F", 3), ("Fm", 3)):
+        cols[name] = slice(o, o + w) if w > 1 or name in ("q",) else o
+        o += w
+    cols["_width"] = o
+    return cols
+
+
+@dataclass
+class Result:
+    name: str
+    log: dict                 # column -> array over the controller instants
+    plan: trajectory.Plan
+    cframe: ConstraintFrame
+    wall_time: float          # seconds in rt_run (the simulation loop alone)
+    sim_time: float
+    fault: str | None
+    config: RunConfig
+    steps: int
+    dt_clamped: int
+
+    @property
+    def t(self):
+        return self.log["t"]
+
+
+def make_cframe(robot, cfg: RunConfig) -> ConstraintFrame:
+    o = cfg.cframe["origin"]
+    if isinstance(o, str):                       # 'tool': the tool point at the initial configuration
+        o, _ = robot.forward_kinematics(cfg.q0)
+    return ConstraintFrame(np.asarray(o, float) + cfg.cframe["offset"], np.asarray(cfg.cframe["R"], float))
+
+
+def sample_times(cfg: RunConfig) -> np.ndarray:
+    """Controller instants: every 1/rate, or uniform random periods in jitter_s (seeded)."""
+    T = 1.0 / cfg.controller["rate_hz"]
+    if cfg.controller["jitter_s"] is None:
+        n = int(math.floor(cfg.duration / T + 1e-9))
+        return np.arange(n + 1) * T
+    rng = np.random.default_rng(cfg.seed)
+    lo, hi = cfg.controller["jitter_s"]
+    per = rng.uniform(lo, hi, size=int(cfg.duration / lo) + 2)
+    t = np.concatenate([[0.0], np.cumsum(per)])
+    return t[t <= cfg.duration + 1e-12]
+
+
+class Simulation:
+    """One run: `Simulation(robot, cfg).run()` -> Result."""
+
+    def __init__(self, robot, cfg: RunConfig):
+        self.robot, self.cfg = robot, cfg
+        self.core = load_core(robot)
+        ffi, lib = self.core.ffi, self.core.lib
+        model, n = robot.model, robot.dof
+        self.n = n
+        self.cols = log_columns(n)
+        if lib.rt_logw() != self.cols["_width"] or lib.rt_segw() != trajectory.SEGW:
+            raise RuntimeError("runtime/csrc/rt.c and the Python layouts disagree; rebuild")
+        s = self.s = ffi.new("rt_sim *")
+        self._keep = []
+        C = self.C = make_cframe(robot, cfg)
+        pc, ctrl, sen = cfg.plant, cfg.controller, cfg.sensor
+        # --- measured initial pose -> task plan (the first segment starts there, A.2.2.1)
+        cpr = plant_mod.encoder_counts_per_rad(model)
+        cpr = np.where(cpr > 0, cpr, 1e12)
+        enc = pc["encoders"] and pc["model"] == "dynamic"
+        qm0 = np.floor(cfg.q0 * cpr) / cpr if enc else cfg.q0
+        p0, R0 = robot.forward_kinematics(qm0)
+        self.plan = trajectory.plan(cfg.task, C.position(p0), C.rotation(R0))
+        self.table = np.ascontiguousarray(self.plan.table)
+        s.nseg = len(self.table)
+        s.seg = ffi.cast("double *", self.table.ctypes.data)
+        s.RC = list(C.R.ravel())
+        s.pC = list(C.p)
+        # --- controller
+        s.mode = 1 if ctrl["mode"] == "modified" else 0
+        s.kp, s.kv = list(ctrl["kp"]), list(ctrl["kv"])
+        s.lam = ctrl["lambda"]
+        s.wp, s.wo, s.wv = list(ctrl["wp"]), list(ctrl["wo"]), list(ctrl["wv"])
+        coul, brk, visc = plant_mod.friction_params(model)
+        s.friccomp = int(ctrl["friction_compensation"])
+        s.fc_coul, s.fc_visc, s.fc_vdead = list(coul), list(visc), 0.01
+        jl = ctrl["jla"]
+        s.jla = int(jl["enabled"])
+        lo, hi = model.lower, model.upper
+        s.jl_lo = list(np.where(np.isfinite(lo), lo + jl["margin"], -1e9))
+        s.jl_hi = list(np.where(np.isfinite(hi), hi - jl["margin"], 1e9))
+        s.jl_buf, s.jl_w0, s.jl_kp, s.jl_kv = jl["buffer"], jl["w0"], jl["kp"], jl["kv"]
+        s.dt_max = ctrl["dt_max_s"]
+        # --- plant
+        s.kinematic = int(pc["model"] == "kinematic")
+        s.h_max = 1.0 / pc["rate_hz"]
+        s.friction = int(pc["friction"] and pc["model"] == "dynamic")
+        s.f_coul, s.f_brk, s.f_visc, s.v_eps, s.v_s = list(coul), list(brk), list(visc), pc["v_eps"], pc["v_s"]
+        kt, imax = plant_mod.actuator_params(model)
+        s.actuators = int(pc["actuators"] and pc["model"] == "dynamic" and np.all(kt > 0))
+        s.kt = list(np.where(kt > 0, kt, 1.0))
+        s.imax = list(np.where(np.isfinite(imax), imax, 1e30))
+        it = model.interface
+        s.amp_gain, s.dac_vmax, s.dac_bits = it.amplifier_gain, it.dac_max_voltage, int(it.dac_bits)
+        s.encoders = int(enc)
+        s.cpr = list(cpr)
+        s.q_lo = list(np.where(np.isfinite(lo), lo, -1e30))
+        s.q_hi = list(np.where(np.isfinite(hi), hi, 1e30))
+        if cfg.surface is not None:
+            sf = cfg.surface
+            pt, nn = (C.point_to_base(sf.point), C.to_base(sf.normal)) if cfg.surface_frame == "C" else (sf.point, sf.normal)
+            s.surface = 1
+            s.s_pt, s.s_n = list(pt), list(nn / np.linalg.norm(nn))
+            s.s_k, s.s_c, s.s_mu, s.s_vreg = sf.stiffness, sf.damping, sf.friction, sf.v_reg
+        s.x_t0, s.x_t1 = (cfg.external.start, cfg.external.end) if cfg.external else (math.inf, math.inf)
+        s.x_f = list(C.to_base(cfg.external.force_c)) if cfg.external else [0.0] * 3
+        # --- sensor
+        rng = sensor_mod.ranges(model)
+        bits = int(model.force_sensor.adc_bits) if sen["adc"] and np.all(np.isfinite(rng)) else 0
+        s.fs_stage = sensor_mod.stage(sen["filter"])
+        s.fs_rate = sensor_mod.RATE_HZ
+        s.fs_alpha = sensor_mod.alphas()
+        s.fs_range = list(np.where(np.isfinite(rng), rng, 1e30))
+        s.fs_noise = [sen["noise_n"]] * 3 + [sen["noise_nm"]] * 3
+        s.fs_nan_at = sen["nan_at_s"]
+        s.fs_bits = bits
+        s.fs_overload_fault = int(sen["overload_fault"])
+        s.rng = (cfg.seed * 0x9E3779B97F4A7C15 + 0x632BE59BD9B4E019) % 2 ** 64 or 1
+        # --- initial state
+        lib.rt_reset(s, 0.0, ffi.cast("double *", ffi.from_buffer(np.ascontiguousarray(cfg.q0, float))),
+                     ffi.cast("double *", ffi.from_buffer(np.ascontiguousarray(cfg.qd0, float))))
+        self.tk = sample_times(cfg)
+        T = self.tk[1] - self.tk[0] if len(self.tk) > 1 else 1.0 / ctrl["rate_hz"]
+        # finite-difference history as if the arm had moved at qd0 during the previous period
+        prev = cfg.q0 - cfg.qd0 * T
+        s.qm_prev = list(np.floor(prev * cpr) / cpr if enc else prev)
+        s.qdm_prev = list(cfg.qd0)
+        s.tm_prev = -T
+
+    def ptr(self, a):
+        return self.core.ffi.cast("double *", self.core.ffi.from_buffer(a))
+
+    def run(self) -> Result:
+        lib, ffi = self.core.lib, self.core.ffi
+        tk = np.ascontiguousarray(self.tk)
+        log = np.zeros((len(tk), self.cols["_width"]))
+        t0 = time.perf_counter()
+        nrows = lib.rt_run(self.s, self.ptr(tk), len(tk), self.ptr(log))
+        wall = time.perf_counter() - t0
+        log = log[:nrows]
+        out = {k: log[:, v] for k, v in self.cols.items() if k != "_width"}
+        fault = None
+        if self.s.fault:
+            fault = f"t = {log[-1, 0]:.3f} s: {ffi.string(self.s.msg).decode()}; run stopped, arm braked"
+        return Result(self.cfg.name, out, self.plan, self.C, wall, float(log[-1, 0]) if nrows else 0.0, fault,
+                      self.cfg, int(self.s.c_steps), int(self.s.c_dt_clamped))

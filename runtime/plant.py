@@ -1,0 +1,64 @@
+"""The REDIESTRO plant model (5.4.1): parameters from the robot description and the reference
+formulas the C plant implements (rt.c: rt_plant_accel, rk4_step, rt_actuate, rt_measure).
+
+- Rigid-body dynamics from the generated kernels, rotor inertia included in M (Table B-5),
+  M qdd = tau - C qd - G - J^T F + f (5.2.12), integrated by fixed-step RK4 at >= 1 kHz.
+- Joint friction (Table B-5): while sliding f = -sgn(qd) (Fc + (Fs - Fc) exp(-(qd/v_s)^2)) - Fv qd,
+  the Stribeck curve between the stiction Fs and the Coulomb level Fc (Table B-5 prints Fs < Fc, so
+  friction rises from Fs at rest to Fc; v_s = 0.01 rad/s by default). A joint at rest stays at rest
+  while the torque needed to hold it is below its breakaway torque Fs. Stick/slip is resolved for
+  all joints together (the holding torques come from the coupled equations with the stuck joints'
+  accelerations set to zero) at the start of every RK4 step; a sliding joint whose rate reverses
+  within a step is stopped (friction cannot reverse motion).
+- Actuators (Tables B-5, B-6): torque -> current command / amplifier gain -> 12-bit DAC over
+  +-10 V -> current limited to min(motor max current, amplifier max current) -> x torque constant.
+- Encoders: resolution x 4 (quadrature) x gear ratio counts per revolution of the output shaft;
+  joint rates by backward differences of the quantised angles over the measured period.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def friction_params(model):
+    m = [l.motor for l in model.links]
+    coul = np.array([x.coulomb for x in m])
+    brk = np.array([x.stiction for x in m])
+    visc = np.array([x.viscous for x in m])
+    return coul, brk, visc
+
+
+def actuator_params(model):
+    kt = np.array([l.motor.torque_constant for l in model.links], dtype=float)
+    amp = model.interface.amplifier_max_current
+    imax = np.array([min(l.motor.max_current or math.inf, amp) for l in model.links])
+    return kt, imax
+
+
+def encoder_counts_per_rad(model):
+    return np.array([l.motor.counts_per_rad for l in model.links])
+
+
+def max_torque(model):
+    kt, imax = actuator_params(model)
+    return kt * imax
+
+
+def actuate(model, tau_cmd):
+    """Python twin of rt_actuate."""
+    kt, imax = actuator_params(model)
+    it = model.interface
+    cur = np.asarray(tau_cmd, float) / kt
+    if it.dac_bits > 0:
+        lsb = 2.0 * it.dac_max_voltage / 2 ** it.dac_bits
+        code = np.clip(np.floor(cur / it.amplifier_gain / lsb + 0.5), -2 ** (it.dac_bits - 1), 2 ** (it.dac_bits - 1) - 1)
+        cur = code * lsb * it.amplifier_gain
+    return np.clip(cur, -imax, imax) * kt
+
+
+def encode(model, q):
+    """Python twin of the encoder quantisation in rt_measure."""
+    cpr = encoder_counts_per_rad(model)
+    return np.floor(np.asarray(q) * cpr) / cpr

@@ -1,0 +1,113 @@
+"""Trajectory generator (5.2.1, A.2.2.1 Figures A.6-A.8, Appendix C).
+
+Each segment moves the desired pose from the previous segment's desired final pose (the first one
+from the measured initial pose) to the segment's final pose with fifth-order polynomials, zero
+velocity and acceleration at both ends: position per axis of {C}, orientation per component of the
+angle-axis vector K of ^C R_T (Appendix C); omega, omega-dot come from the generated
+`angle_axis_rates` (ddAA2alpha). `plan()` builds the segment table the C loop evaluates (rt_tg_eval).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .frames import expso3, logso3, rpy, rpy_angles
+from .task import Task
+
+# segment table layout (must match rt.c SG_*)
+SEG_T0, SEG_T1, SEG_PF, SEG_OF, SEG_S, SEG_M, SEG_B, SEG_K, SEG_F, SEG_C = 0, 1, 2, 3, 4, 10, 16, 22, 28, 34
+SEGW = 70
+
+
+def quintic(x0, v0, a0, x1, v1, a1, T) -> np.ndarray:
+    """Coefficients c0..c5 of x(tau) = sum c_i tau^i matching position, velocity and acceleration at
+    tau = 0 and tau = T (TgFifthinfor, Figure A.7)."""
+    T2, T3 = T * T, T * T * T
+    h = x1 - x0
+    c3 = (20 * h - (8 * v1 + 12 * v0) * T - (3 * a0 - a1) * T2) / (2 * T3)
+    c4 = (-30 * h + (14 * v1 + 16 * v0) * T + (3 * a0 - 2 * a1) * T2) / (2 * T3 * T)
+    c5 = (12 * h - 6 * (v1 + v0) * T + (a1 - a0) * T2) / (2 * T3 * T2)
+    return np.array([x0, v0, a0 / 2.0, c3, c4, c5])
+
+
+def quintic_eval(c, tau):
+    """x, x-dot, x-ddot of the polynomial at tau (TgFifth, Figure A.8)."""
+    x = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))))
+    v = c[1] + tau * (2 * c[2] + tau * (3 * c[3] + tau * (4 * c[4] + tau * 5 * c[5])))
+    a = 2 * c[2] + tau * (6 * c[3] + tau * (12 * c[4] + tau * 20 * c[5]))
+    return x, v, a
+
+
+@dataclass
+class Plan:
+    table: np.ndarray         # nseg x SEGW, the C segment table
+    start: list               # per segment (P0[3], R0[3x3]) desired initial pose in {C}
+    end: list                 # per segment (P1[3], R1[3x3]) desired final pose in {C}
+    K: list                   # per segment (K0, K1) angle-axis end points
+
+
+def plan(task: Task, P0, R0) -> Plan:
+    """Segment table for `task` starting at the measured pose (P0 in {C}, R0 = ^C R_T)."""
+    segs = task.segments
+    table = np.zeros((len(segs), SEGW))
+    P, R = np.array(P0, dtype=float), np.array(R0, dtype=float)
+    K = logso3(R)
+    t0 = 0.0
+    starts, ends, Ks = [], [], []
+    for i, s in enumerate(segs):
+        P1 = np.array([s.position[a] if s.pos_flag and s.position[a] is not None else P[a] for a in range(3)])
+        if s.ori_flag and any(v is not None for v in s.orientation):
+            ang = rpy_angles(R)
+            ang = [s.orientation[a] if s.orientation[a] is not None else ang[a] for a in range(3)]
+            R1 = rpy(*ang)
+            K1 = logso3(R1, near=K)
+        else:
+            R1, K1 = R.copy(), K.copy()
+        row = table[i]
+        row[SEG_T0], row[SEG_T1] = t0, s.T
+        row[SEG_PF], row[SEG_OF] = float(s.pos_flag), float(s.ori_flag)
+        row[SEG_S:SEG_S + 6] = s.S
+        row[SEG_M:SEG_M + 6] = s.M
+        row[SEG_B:SEG_B + 6] = s.B
+        row[SEG_K:SEG_K + 6] = s.K
+        row[SEG_F:SEG_F + 6] = s.F
+        T = s.T - t0
+        for a in range(6):
+            x0, x1 = (P[a], P1[a]) if a < 3 else (K[a - 3], K1[a - 3])
+            row[SEG_C + 6 * a:SEG_C + 6 * a + 6] = quintic(x0, 0.0, 0.0, x1, 0.0, 0.0, T)
+        starts.append((P.copy(), R.copy()))
+        ends.append((P1.copy(), R1.copy()))
+        Ks.append((K.copy(), K1.copy()))
+        P, R, K, t0 = P1, R1, K1, s.T
+    return Plan(table, starts, ends, Ks)
+
+
+def segment_index(table: np.ndarray, t: float) -> int:
+    k = 0
+    while k < len(table) - 1 and t >= table[k, SEG_T1]:
+        k += 1
+    return k
+
+
+def evaluate(table: np.ndarray, t: float):
+    """Desired (k, P, P-dot, P-ddot, K, K-dot, K-ddot) at t; after the last segment the final pose is
+    held with zero rates (the same arithmetic as rt_tg_eval)."""
+    k = segment_index(table, t)
+    row = table[k]
+    T = row[SEG_T1] - row[SEG_T0]
+    tau = min(max(t - row[SEG_T0], 0.0), T)
+    hold = 0.0 if t - row[SEG_T0] >= T else 1.0
+    out = np.zeros((6, 3))
+    for a in range(6):
+        x, v, acc = quintic_eval(row[SEG_C + 6 * a:SEG_C + 6 * a + 6], tau)
+        out[a] = x, hold * v, hold * acc
+    return k, out[:3, 0], out[:3, 1], out[:3, 2], out[3:, 0], out[3:, 1], out[3:, 2]
+
+
+def desired(robot, table, t):
+    """Desired pose and rates at t: (k, P, V, A, R, w, wdot) with w, wdot from angle_axis_rates
+    (Appendix C, C.15-C.22), axes of {C}."""
+    k, P, V, A, K, Kd, Kdd = evaluate(table, t)
+    w, wd = robot.angle_axis_rates(K, Kd, Kdd)
+    return k, P, V, A, expso3(K), w, wd
