@@ -46,21 +46,22 @@ def digest(*parts) -> str:
     return h.hexdigest()[:16]
 
 
-def compile_c(sources, exe: Path, extra=()) -> float:
+def compile_c(sources, exe: Path, extra=(), timeout=None) -> dict:
     """Compile C sources to `exe` with OPT, each source its own object (no cross-TU inlining, so a
-    generated kernel is called as a library user calls it). Returns wall seconds."""
+    generated kernel is called as a library user calls it). Returns {source name: seconds}."""
     exe = Path(exe)
     exe.parent.mkdir(parents=True, exist_ok=True)
-    t = time.perf_counter()
-    objs = []
+    times, objs = {}, []
     for s in sources:
         o = exe.parent / (Path(s).stem + ".o")
-        run([CC, *OPT, "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-c", s, "-o", o, *extra])
+        t = time.perf_counter()
+        run([CC, *OPT, "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-c", s, "-o", o, *extra], timeout=timeout)
+        times[Path(s).name] = time.perf_counter() - t
         objs.append(o)
     run([CC, *OPT, *objs, "-o", exe, "-lm"])
     for o in objs:
         o.unlink()
-    return time.perf_counter() - t
+    return times
 
 
 def site_include() -> Path:

@@ -1,7 +1,7 @@
 /* timing.h -- the one timing loop shared by the C harness (rdm and naive CasADi kernels) and the
  * Pinocchio C++ program, so every ns/call in the report is measured the same way.
  *
- * BENCH(label, name, setup-free CALL using index k, SINK expression):
+ * BENCH(label, name, CALL using the pool index k, SINK expression):
  *   inputs are cycled over POOL pre-generated random sets (k = i & (POOL-1)), so nothing is constant;
  *   one output element per call is accumulated and the sum stored in a volatile sink, so nothing is dead;
  *   the number of calls per repeat is calibrated to ~target_us, the median (and min) of `repeats`
@@ -33,7 +33,21 @@ static int bench_cmp(const void *a, const void *b)
 
 static int bench_repeats = 21;
 static double bench_target_us = 2000.0;
-static const char *bench_only = 0;       /* run only the function of this name (NULL: all) */
+static const char *bench_only = 0;       /* comma-separated names to run (NULL: all) */
+
+static int bench_selected(const char *name)
+{
+    if (!bench_only) return 1;
+    size_t n = strlen(name);
+    for (const char *p = bench_only; *p;) {
+        const char *e = strchr(p, ',');
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        if (len == n && strncmp(p, name, n) == 0) return 1;
+        if (!e) break;
+        p = e + 1;
+    }
+    return 0;
+}
 
 /* A pool of POOL*size doubles from <dir>/<name>.bin (written by bench/harness.py). */
 static double *bench_pool(const char *dir, const char *name, int size)
@@ -54,7 +68,7 @@ static double *bench_pool(const char *dir, const char *name, int size)
 
 #define BENCH(label, name, CALL, SINK)                                                          \
     do {                                                                                       \
-        if (bench_only && strcmp(bench_only, name) != 0) break;                                \
+        if (!bench_selected(name)) break;                                                      \
         double acc_ = 0.0;                                                                     \
         long calls_ = 64, k;                                                                   \
         for (;;) { /* calibrate: double until one repeat takes >= target/4 */                  \
@@ -83,7 +97,7 @@ static double *bench_pool(const char *dir, const char *name, int size)
 /* common command line: <pool dir> [repeats] [target_us] [only] */
 static const char *bench_args(int argc, char **argv)
 {
-    if (argc < 2) { fprintf(stderr, "usage: %s POOLDIR [repeats] [target_us] [function]\n", argv[0]); exit(2); }
+    if (argc < 2) { fprintf(stderr, "usage: %s POOLDIR [repeats] [target_us] [name,name,...|all]\n", argv[0]); exit(2); }
     if (argc > 2) bench_repeats = atoi(argv[2]);
     if (argc > 3) bench_target_us = atof(argv[3]);
     if (argc > 4 && strcmp(argv[4], "all") != 0) bench_only = argv[4];
