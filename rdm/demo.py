@@ -1,8 +1,10 @@
-"""`rdm demo` (the end of `make run`): a tour of the generated REDIESTRO kernels.
+"""`rdm demo` (the end of `make run`): a tour of the generated REDIESTRO kernels, then the thesis'
+force-control scenario.
 
 Isotropic configuration of Table B-1 (condition number of the length-scaled Jacobian), gravity torques
-against the actuator limits, then 2 s of free fall (tau = 0) integrated with RK4 on the generated
-forward dynamics, whose energy balance is plotted to runs/demo/free_fall.png.
+against the actuator limits, 2 s of free fall (tau = 0) integrated with RK4 on the generated forward
+dynamics, whose energy balance is plotted to runs/demo/free_fall.png, and (for REDIESTRO) the Table 5-3
+task with the original and the modified AHIC (`rdm simulate table5-3`, runs/table5-3/).
 """
 from __future__ import annotations
 
@@ -91,3 +93,7 @@ def demo(robot="robots/rediestro.yaml", backend="casadi", out=None, run_dir="run
     fig.savefig(tmp, format="png", dpi=110)
     tmp.replace(run_dir / "free_fall.png")
     print(f"plot: {run_dir / 'free_fall.png'}")
+    if r.name == "rediestro":
+        from runtime.scenarios import run_scenario
+        print("\n## Demo: Table 5-3 force task, original vs modified AHIC (Figure 5.24)\n")
+        run_scenario("table5-3", robot=r)
