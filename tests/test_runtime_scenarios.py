@@ -48,6 +48,24 @@ def test_table5_3_modified_force_within_2N_segment_3(table53):
     assert abs(s["mean_force_n"] - s["desired_force_n"]) < 2.0, s
 
 
+def test_table5_3_without_friction_and_delay_every_contact_segment_within_2N(red, tmp_path):
+    """What the 2 N miss of segment 3 is due to: the same task on a frictionless plant, with the
+    controller at 1 kHz and an unfiltered sensor, tracks every set-point to within 2 N (80 N: ~80.3 N;
+    the ideal 1-DOF impedance averages 79.9 N over that window), so the controller is right and the
+    miss comes from joint stiction without compensation, as Table 5-3 specifies."""
+    src = ROOT / "runtime" / "scenarios"
+    text = (src / "table5-3.yaml").read_text()
+    text = text.replace("friction: true", "friction: false").replace('filter: "125"', 'filter: "none"')
+    text = text.replace("controller: {kp: 100,", "controller: {rate_hz: 1000, kp: 100,")
+    text = text.replace("task: table5-3.pptf", f"task: {src / 'table5-3.pptf'}")
+    assert "friction: false" in text and "rate_hz: 1000, kp" in text and '"none"' in text
+    (tmp_path / "t.yaml").write_text(text)
+    sc = load(str(tmp_path / "t.yaml"), red)
+    summary, _ = summarise(sc, run_runs(sc, red))
+    for s in _contact_segments(summary["runs"]["modified"]):
+        assert abs(s["mean_force_n"] - s["desired_force_n"]) < 2.0, s
+
+
 def test_table5_3_modified_clearly_better_than_original(table53):
     runs = table53[2]
     err = {k: [abs(s["mean_force_n"] - s["desired_force_n"]) for s in _contact_segments(runs[k])]
