@@ -99,7 +99,7 @@ def generate(model: RobotModel, backend: str = "casadi", out: Path = DEFAULT_OUT
             prog.step(f"derive {spec.name}")
         meta = {"version": __version__, "backend": backend, "digest": model.digest, "source": source or model.name,
                 "description": model.description or model.name, "convention": model.convention,
-                "dof": model.dof}
+                "dof": model.dof, "level": level}
         header, src = emit.render(model.name, fns, BY_NAME, meta)
         (tmp / f"{model.name}.h").write_text(header)
         (tmp / f"{model.name}.c").write_text(src)

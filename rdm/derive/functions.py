@@ -138,7 +138,7 @@ SPECS = [
          d_jacobian, "Geometric Jacobian of the tool point: linear rows then angular, base axes."),
     Spec("jacobian_dot_qd", "5.2.8-5.2.11", lambda n: [_q(n), _qd(n)],
          lambda n: [("a", 6, "J-dot q-dot = [linear; angular] tool acceleration at qdd = 0, base axes")],
-         d_jdot, "J-dot q-dot by the forward acceleration recursion with qdd = 0 (5.2.10)."),
+         d_jdot, "J-dot q-dot: the tool acceleration at qdd = 0 (5.2.8), linear then angular."),
     Spec("pose_jacobian_jdot", "RED_PosJacDjac_tool, 5.2.4", lambda n: [_q(n), _qd(n)],
          lambda n: [("p", 3, "tool position [m]"), ("R", 9, "tool rotation, row-major"),
                     ("J", 6 * n, "6 x n Jacobian, row-major"), ("a", 6, "J-dot q-dot")],
