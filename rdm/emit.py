@@ -10,6 +10,7 @@ from pathlib import Path
 import jinja2
 
 from . import ir
+from .derive.chain import DEFAULT_LEVEL
 
 _TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).parent / "templates"),
                                 trim_blocks=True, lstrip_blocks=False, keep_trailing_newline=True,
@@ -86,6 +87,6 @@ def render(robot: str, functions: list, specs: dict, meta: dict) -> tuple[str, s
             "inputs": [{"name": n, "size": s, "doc": d} for n, s, d in fn.inputs],
             "outputs": [{"name": n, "size": s, "doc": d} for n, s, d in fn.outputs],
             "body": body(fn)})
-    ctx = dict(meta, robot=robot, guard=f"RDM_{robot.upper()}_H", functions=fs)
+    ctx = dict({"level": DEFAULT_LEVEL}, **meta, robot=robot, guard=f"RDM_{robot.upper()}_H", functions=fs)
     return (_TEMPLATES.get_template("header.h.j2").render(**ctx),
             _TEMPLATES.get_template("source.c.j2").render(**ctx))
