@@ -1,0 +1,158 @@
+"""Pinocchio's C++ algorithms, header-only from the `pin` wheel (+ cmeel-eigen, cmeel-boost): build
+bench/pinocchio_bench.cpp once with the harness' flags and cache the binary under bench/build/ by a
+hash of its source, timing.h, the flags, the compiler and the Pinocchio version."""
+from __future__ import annotations
+
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import pinmodel
+from .common import BENCH, BUILD, CXX, OPT, compiler_version, digest, run, site_include
+
+SRC = BENCH / "pinocchio_bench.cpp"
+# Pinocchio's CMake interface definitions for header-only use (lib/cmake/pinocchio/pinocchioTargets.cmake)
+DEFINES = ["-DBOOST_MPL_LIMIT_LIST_SIZE=30", "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
+           "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "-DBOOST_FUSION_INVOKE_MAX_ARITY=12"]
+EXTRA = ["-std=c++17", "-DNDEBUG", "-w"]     # NDEBUG: Eigen's release mode (no asserts)
+NAMES = {  # rdm function -> (Pinocchio timing name, what it runs)
+    "inverse_dynamics": ("rnea", "rnea(q, v, a)"),
+    "mass_matrix": ("crba", "crba(q) (upper triangle)"),
+    "bias_forces": ("nonLinearEffects", "nonLinearEffects(q, v)"),
+    "gravity": ("computeGeneralizedGravity", "computeGeneralizedGravity(q)"),
+    "pose_jacobian_jdot": ("fk_acc_jacobians", "forwardKinematics(q, v, 0) + updateFramePlacement + "
+                           "getFrameClassicalAcceleration + computeJointJacobians + getFrameJacobian"),
+    "forward_dynamics": ("aba", "aba(q, v, tau)"),
+    "jacobian": ("computeFrameJacobian", "computeFrameJacobian(q, tool, LOCAL_WORLD_ALIGNED)"),
+    "forward_kinematics": ("fk_frame", "forwardKinematics(q) + updateFramePlacement(tool)"),
+    "coriolis_matrix": ("computeCoriolisMatrix", "computeCoriolisMatrix(q, v)"),
+}
+
+
+def pin_version() -> str:
+    try:
+        import pinocchio
+        return pinocchio.__version__
+    except ImportError:
+        return "unknown"
+
+
+def command(exe: Path) -> list:
+    inc = site_include()
+    return [CXX, *OPT, *EXTRA, *DEFINES, f"-I{inc}", f"-I{inc / 'eigen3'}", f"-I{BENCH}", str(SRC), "-o", str(exe)]
+
+
+def binary_path() -> Path:
+    key = digest(SRC.read_bytes(), (BENCH / "timing.h").read_bytes(), " ".join(OPT + EXTRA + DEFINES),
+                 compiler_version(CXX), pin_version())
+    return BUILD / "pinocchio" / f"pinocchio_bench-{key}"
+
+
+class Build:
+    """The cached binary, or a background compile of it (start() then wait())."""
+
+    def __init__(self):
+        self.exe = binary_path()
+        self.proc = None
+        self.t0 = None
+        self.seconds = None        # compile time when compiled in this run
+        self.cached = self.exe.is_file()
+
+    def start(self):
+        if self.cached or self.proc is not None:
+            return self
+        self.exe.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.exe.with_suffix(".tmp")
+        self._tmp = tmp
+        self.log = open(self.exe.parent / "compile.log", "w")
+        self.t0 = time.perf_counter()
+        self.proc = subprocess.Popen(command(tmp), stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True)
+        return self
+
+    def wait(self, timeout=1800) -> Path:
+        if self.cached:
+            return self.exe
+        if self.proc is None:
+            self.start()
+        try:
+            rc = self.proc.wait(timeout=timeout)
+        except BaseException:          # interrupted or too slow: take the compiler down with us
+            import os
+            import signal
+            os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait()
+            self._tmp.unlink(missing_ok=True)
+            raise
+        finally:
+            self.log.close()
+        if rc != 0:
+            raise RuntimeError(f"Pinocchio comparison failed to compile (see {self.exe.parent / 'compile.log'})")
+        self.seconds = time.perf_counter() - self.t0
+        self._tmp.replace(self.exe)
+        self.cached = True
+        return self.exe
+
+
+def check(exe: Path, model, model_file: Path, robot, seed: int = 5) -> dict:
+    """Run the C++ program's `check` mode at a random state and compare with rdm's kernels (wrench 0).
+    Returns {what: relative error}; a wrong model would show here, not as a fast time."""
+    rng = np.random.default_rng(seed)
+    n = model.dof
+    q = rng.uniform(-1.5, 1.5, n)
+    for i, l in enumerate(model.links):
+        if not l.revolute:
+            q[i] = rng.uniform(0.1, 0.4)
+    qd, qdd, tau = rng.uniform(-1, 1, n), rng.uniform(-2, 2, n), rng.uniform(-10, 10, n)
+    state = model_file.with_suffix(".state")
+    state.write_text("\n".join(" ".join(repr(float(x)) for x in v) for v in (q, qd, qdd, tau)) + "\n")
+    out = {}
+    for line in run([exe, model_file, "check", state]).stdout.splitlines():
+        k, *vals = line.split()
+        out[k] = np.array([float(v) for v in vals])
+    p, R, J, a = robot.pose_jacobian_jdot(q, qd)
+    pairs = {
+        "rnea vs inverse_dynamics": (out["rnea"], robot.inverse_dynamics(q, qd, qdd)),
+        "crba vs mass_matrix": (out["crba"], robot.mass_matrix(q).ravel()),
+        "nonLinearEffects vs bias_forces": (out["nle"], robot.bias_forces(q, qd)),
+        "computeGeneralizedGravity vs gravity": (out["gravity"], robot.gravity(q)),
+        "aba vs forward_dynamics": (out["aba"], robot.forward_dynamics(q, qd, tau)),
+        "computeFrameJacobian vs jacobian": (out["jacobian"], robot.jacobian(q).ravel()),
+        "frame placement vs pose": (np.r_[out["p"], out["R"]], np.r_[p, R.ravel()]),
+        "classical acceleration vs J-dot q-dot": (out["jdot_qd"], a),
+    }
+    return {k: float(np.max(np.abs(x - y)) / max(1.0, float(np.max(np.abs(y))))) for k, (x, y) in pairs.items()}
+
+
+def write_model(model, path: Path) -> Path:
+    return pinmodel.write(model, path)
+
+
+def time_all(exe: Path, model_file: Path, pooldir: Path, repeats: int, target_us: float, only=None) -> dict:
+    from .harness import parse
+    cmd = [exe, model_file, "time", pooldir, repeats, target_us] + ([only] if only else [])
+    return parse(run(cmd, timeout=600).stdout)
+
+
+class NumericRobot:
+    """rdm's derivations evaluated in plain floats (the 'numeric' back-end): the reference for the
+    Pinocchio model of a synthetic chain, whose kernels are not compiled into an extension."""
+
+    def __init__(self, model):
+        from rdm.derive.chain import chain
+        self.ch = chain(model)
+        self.n = model.dof
+
+    def _call(self, name, *args):
+        from rdm.derive.functions import BY_NAME, derive
+        from rdm.symbolic.numeric import NumericBackend
+        spec = BY_NAME[name]
+        ins = spec.inputs(self.n)
+        vals = [list(map(float, a)) for a in args] + [[0.0] * s for _, s, _ in ins[len(args):]]
+        out = derive(spec, self.ch, NumericBackend(vals))
+        res = tuple(np.array(out[o]) for o, _, _ in spec.outputs(self.n))
+        return res[0] if len(res) == 1 else res
+
+    def __getattr__(self, name):
+        return lambda *args: self._call(name, *args)
