@@ -24,6 +24,7 @@ SIZES = (3, 7, 14, 30)
 PROBES = (50,)      # generation only (no compile, no timing, not in the fits): where does sympy stop?
 RDM_CFLAGS = ["-O2", "-std=c99", "-fno-math-errno", "-fPIC"]     # rdm/build.py's flags
 _FUNC = re.compile(r"^void (\w+)\((.*?)\)\n\{\n(.*?)^\}\n", re.S | re.M)
+_HELPER = re.compile(r"^(?:/\*(?:(?!\*/).)*\*/\n)?static void \w+\(.*?\)\n\{\n.*?^\}\n", re.S | re.M)
 
 
 # --- the worker (one model, one back-end) --------------------------------------------------------
@@ -122,7 +123,8 @@ def extract(c_file: Path, names, dest: Path, prefix: str = "") -> Path:
     if missing:
         raise KeyError(f"{c_file}: no function {', '.join(sorted(missing))}")
     dest.parent.mkdir(parents=True, exist_ok=True)
-    dest.write_text("#include <math.h>\n\n" + "\n".join("void " + k for k in keep))
+    helpers = "\n".join(m.group(0) for m in _HELPER.finditer(text))     # static helpers (batched sin/cos)
+    dest.write_text("#include <math.h>\n\n" + helpers + "\n" + "\n".join("void " + k for k in keep))
     return dest
 
 

@@ -80,6 +80,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("rdm: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:             # `rdm report | head`
+        sys.stderr.close()
+        return 0
     return 0
 
 

@@ -2,6 +2,8 @@
 
 Each non-trivial node becomes `const double vK = ...;`, inputs are read in place, constants are
 printed with 17 significant digits (negative ones in parentheses, so a sign is never an operation).
+sin/cos of the joint angles are evaluated in one call of a vectorisable helper (fdlibm's kernels,
+template source.c.j2) instead of one libm call each.
 """
 from __future__ import annotations
 
@@ -16,6 +18,8 @@ _TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).pa
                                 trim_blocks=True, lstrip_blocks=False, keep_trailing_newline=True,
                                 undefined=jinja2.StrictUndefined)
 _INFIX = {"add": "+", "sub": "-", "mul": "*", "div": "/", "lt": "<"}
+MIN_BATCH = 3        # batch sin/cos of this many angles or more
+LANE_MULTIPLE = 4    # pad the batch so the helper's loop vectorises without a remainder
 
 
 def literal(v: float) -> str:
@@ -34,22 +38,43 @@ def params(fn: ir.Function) -> str:
     return ", ".join(ins + outs)
 
 
-def body(fn: ir.Function) -> list:
+def trig_batch(fn: ir.Function) -> list:
+    """The arguments of sin/cos that depend on the inputs alone (joint angles, maybe plus an offset):
+    they are evaluated together by the vectorised `<robot>_sincos_N` helper. [] if fewer than
+    MIN_BATCH (one or two pairs are cheaper through libm)."""
+    early = set()
+    for k, n in enumerate(fn.nodes):
+        if n[0] in ("in", "const") or (n[0] in ("add", "sub", "neg") and all(a in early for a in n[1:])):
+            early.add(k)
+    args = []
+    for n in fn.nodes:
+        if n[0] in ("sin", "cos") and n[1] in early and n[1] not in args:
+            args.append(n[1])
+    return (args, early) if len(args) >= MIN_BATCH else ([], set())
+
+
+def lanes(k: int) -> int:
+    return -(-k // LANE_MULTIPLE) * LANE_MULTIPLE
+
+
+def body(fn: ir.Function, robot: str) -> list:
     names = {}
     lines = []
-    uses = [0] * len(fn.nodes)
-    for n in fn.nodes:
-        if n[0] not in ("in", "const"):
-            for a in n[1:]:
-                uses[a] += 1
-    for k, n in enumerate(fn.nodes):
+    batch, early = trig_batch(fn)
+    slot = {a: i for i, a in enumerate(batch)}
+
+    def emit(k):
+        n = fn.nodes[k]
         op = n[0]
         if op == "in":
             names[k] = f"{fn.inputs[n[1]][0]}[{n[2]}]"
-            continue
+            return
         if op == "const":
             names[k] = literal(n[1])
-            continue
+            return
+        if op in ("sin", "cos") and n[1] in slot:
+            names[k] = f"trig_{op[0]}[{slot[n[1]]}]"
+            return
         a = [names[x] for x in n[1:]]
         if op in _INFIX:
             expr = f"{a[0]} {_INFIX[op]} {a[1]}"
@@ -63,6 +88,18 @@ def body(fn: ir.Function) -> list:
         ctype = "const int" if op == "lt" else "const double"
         lines.append(f"{ctype} {name} = {expr};")
         names[k] = name
+
+    if batch:
+        for k in sorted(early):
+            emit(k)
+        nl = lanes(len(batch))
+        xs = ", ".join([names[a] for a in batch] + ["0.0"] * (nl - len(batch)))
+        lines.append(f"double trig_x[{nl}] = {{{xs}}}, trig_s[{nl}], trig_c[{nl}];  "
+                     f"/* sin/cos of {len(batch)} angles */")
+        lines.append(f"{robot}_sincos_{nl}(trig_x, trig_s, trig_c);")
+    for k in range(len(fn.nodes)):
+        if k not in early or not batch:
+            emit(k)
     j = 0
     for oname, size, _ in fn.outputs:
         for i in range(size):
@@ -86,7 +123,9 @@ def render(robot: str, functions: list, specs: dict, meta: dict) -> tuple[str, s
             "name": short, "symbol": fn.name, "doc": fn.doc, "thesis": spec.thesis, "params": params(fn),
             "inputs": [{"name": n, "size": s, "doc": d} for n, s, d in fn.inputs],
             "outputs": [{"name": n, "size": s, "doc": d} for n, s, d in fn.outputs],
-            "body": body(fn)})
-    ctx = dict({"level": DEFAULT_LEVEL}, **meta, robot=robot, guard=f"RDM_{robot.upper()}_H", functions=fs)
+            "body": body(fn, robot)})
+    sizes = sorted({lanes(len(trig_batch(fn)[0])) for fn in functions if trig_batch(fn)[0]})
+    ctx = dict({"level": DEFAULT_LEVEL}, **meta, robot=robot, guard=f"RDM_{robot.upper()}_H", functions=fs,
+               sincos_sizes=sizes)
     return (_TEMPLATES.get_template("header.h.j2").render(**ctx),
             _TEMPLATES.get_template("source.c.j2").render(**ctx))

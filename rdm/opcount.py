@@ -1,7 +1,9 @@
 """Operation counts measured on the emitted C text (the figures in manifest.json and the report).
 
-add = binary + and - plus unary minus; mul = * and /; calls counted by name. Parenthesised negative
-literals are constants, not operations.
+add = binary + and - plus unary minus; mul = * and /; calls counted by name, and the batched
+`<robot>_sincos_N` helper as the sines and cosines it computes (its polynomial kernels are the
+implementation of sin/cos, listed apart like libm's). Parenthesised negative literals are constants,
+not operations.
 """
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ _FUNC = re.compile(r"^void (\w+)\((.*?)\)\n\{\n(.*?)^\}", re.S | re.M)
 _NEG_LITERAL = re.compile(r"\(-[0-9.][0-9.eE+-]*\)")
 _CALL = re.compile(r"\b(sin|cos|sqrt|tan|exp|log|fabs|pow)\(")
 _BINARY = re.compile(r"(?<=[\w\])]) ([-+*/]) ")
+_BATCH = re.compile(r"/\* sin/cos of (\d+) angles \*/")
 
 
 def count_source(c_text: str) -> dict:
@@ -20,6 +23,12 @@ def count_source(c_text: str) -> dict:
         add = mul = cmp = 0
         calls: dict = {}
         for line in body.splitlines():
+            batch = _BATCH.search(line)
+            if batch:                      # the vectorised sin/cos helper: k sines and k cosines
+                k = int(batch.group(1))
+                calls["sin"] = calls.get("sin", 0) + k
+                calls["cos"] = calls.get("cos", 0) + k
+                line = line[:batch.start()]
             if "=" not in line:
                 continue
             rhs = _NEG_LITERAL.sub("0", line.split("=", 1)[1])

@@ -90,3 +90,27 @@ def test_sympy_limit_fails_cleanly(tmp_path, monkeypatch):
         gen.generate(model, backend="sympy", out=tmp_path, quiet=True, functions=["mass_matrix"])
     assert not (tmp_path / "rediestro").exists()
     assert list((tmp_path / ".builds").iterdir()) == []
+
+
+def test_batched_sincos_exact_over_the_whole_range(built):
+    """The vectorised sin/cos helper against libm (via the pure-Python evaluation of the same
+    derivation): ordinary angles, huge ones (libm fallback), multiples of pi/2, and NaN."""
+    from rdm.derive.chain import chain
+    from rdm.derive.functions import BY_NAME, derive
+    from rdm.symbolic.numeric import NumericBackend
+    model, out, d = built
+    src = (out / "planar3" / "planar3.c").read_text()
+    assert "planar3_sincos_4(trig_x, trig_s, trig_c);" in src and "sin/cos of 3 angles" in src
+    r = rdm.load(PLANAR, out=out)
+    rng = np.random.default_rng(3)
+    qs = [rng.uniform(-10, 10, 3) for _ in range(2000)]
+    qs += [np.array([1e7, -3e6, 2.5]), np.array([np.pi / 2, np.pi, -np.pi / 2]), np.array([1e5 + 0.3, 0.0, -0.0]),
+           np.array([np.pi / 4, 3 * np.pi / 4, 999999.9])]
+    for q in qs:
+        p, R = r.forward_kinematics(q)
+        ref = derive(BY_NAME["forward_kinematics"], chain(model), NumericBackend([q]))
+        # each sin/cos within ~1 ulp of libm; R multiplies three of them, p sums 2 m of links
+        assert np.allclose(p, ref["p"], rtol=0, atol=4e-15), (q, p - ref["p"])
+        assert np.allclose(R.ravel(), ref["R"], rtol=0, atol=1.5e-15), (q, R.ravel() - ref["R"])
+    p, R = r.forward_kinematics(np.array([np.nan, 0.0, 0.0]))
+    assert np.isnan(p[0]) and np.isnan(R[0, 0])
