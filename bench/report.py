@@ -177,8 +177,10 @@ def timing_section(R):
     fl = _t(T, "floor:sincos")
     if fl:
         n = R["robots"][R.get("robot", "rediestro")]["dof"]
-        out += ["", f"Floor: sin and cos of the {n} joint angles alone take **{_ns(fl)} ns** "
-                f"({_ns(fl / (2 * n))} ns per sin or cos), part of every kernel that takes q."]
+        out += ["", f"Floor: libm's sin and cos of the {n} joint angles alone take **{_ns(fl)} ns** "
+                f"({_ns(fl / (2 * n))} ns per sin or cos) -- what libm-based code (the naive CasADi kernels, Pinocchio's joint models) pays in every "
+                "kernel that takes q; rdm's kernels compute them in one call of the vectorisable "
+                "`<robot>_sincos_N` helper instead (fdlibm's kernels, see rdm/templates/source.c.j2)."]
     chk = R.get("pinocchio_check")
     if chk:
         out += ["", "Equal work: Pinocchio's C++ model (built from the YAML numbers by `bench/pinmodel.py`) against "
