@@ -23,15 +23,20 @@ def p_mid(jt, d):
     return [jt.a, 0.0, d]
 
 
-def to_parent_wrench(B, level, jt, c, s, d, f, n):
-    """Force and moment about O_i (frame i) -> frame i-1, moment about O_{i-1}. From level 2: Rz
-    first, then the offset [a, 0, d] in the twisted parent frame, then the constant Rx(alpha)."""
+def to_parent_wrench(B, level, jt, c, s, d, f, n, F=(0.0, 0.0, 0.0), N=(0.0, 0.0, 0.0), offset_first=False):
+    """F + R f and N + R n + P x R f: force and moment about O_i (frame i) carried to frame i-1,
+    moment about O_{i-1}, plus the parent's own (F, N). From level 2: Rz first, then the offset
+    [a, 0, d] in the twisted parent frame, then the constant Rx(alpha). `offset_first` sums the offset
+    moment before the rotated moment: the same operations, a shorter dependency chain down the
+    Newton-Euler recursion (it costs a few operations of CSE in the CRBA columns, so not there)."""
     if level < 2:
         Rf = var_vec(B, to_parent(jt, c, s, f))
-        return Rf, var_vec(B, vadd(to_parent(jt, c, s, n), cross(origin(jt, d), Rf)))
+        return (var_vec(B, vadd(F, Rf)),
+                var_vec(B, vadd(N, to_parent(jt, c, s, n), cross(origin(jt, d), Rf))))
     f1 = var_vec(B, rz_vec(c, s, f))
-    n1 = vadd(rz_vec(c, s, n), cross(p_mid(jt, d), f1))
-    return var_vec(B, rx_vec(jt, f1)), var_vec(B, rx_vec(jt, n1))
+    m = cross(p_mid(jt, d), f1)
+    n1 = rz_vec(c, s, n, acc=m) if offset_first else vadd(rz_vec(c, s, n), m)
+    return var_vec(B, rx_vec(jt, f1, acc=F)), var_vec(B, rx_vec(jt, n1, acc=N))
 
 
 def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=None):
@@ -69,9 +74,8 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
         tau[i] = nn[2] if jt.revolute else f[2]
         if i == 0:
             break
-        Rf, Rn = to_parent_wrench(B, ch.level, jt, trig.c[i], trig.s[i], trig.d[i], f, nn)
-        f = vadd(F[i - 1], Rf)
-        nn = vadd(N[i - 1], Rn)
+        f, nn = to_parent_wrench(B, ch.level, jt, trig.c[i], trig.s[i], trig.d[i], f, nn, F[i - 1], N[i - 1],
+                                 offset_first=True)
     return tau
 
 

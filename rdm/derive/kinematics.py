@@ -41,10 +41,14 @@ def _s(x):
 
 # --- rotations applied to vectors -------------------------------------------------------------
 
-def rx_vec(jt, v):
-    """Rx(alpha) v."""
+# An optional `acc` is added first, a + (R v), as ((a + R_k0 v_0) + R_k1 v_1): the recursive vector v
+# comes last, so with fused multiply-adds it is two operations deep instead of three.
+
+def rx_vec(jt, v, acc=(0.0, 0.0, 0.0)):
+    """acc + Rx(alpha) v."""
     c, s = jt.ca, jt.sa
-    return [v[0], sub(mul(c, v[1]), mul(s, v[2])), add(mul(s, v[1]), mul(c, v[2]))]
+    return [add(acc[0], v[0]), sub(add(acc[1], mul(c, v[1])), mul(s, v[2])),
+            add(add(acc[2], mul(s, v[1])), mul(c, v[2]))]
 
 
 def rxT_vec(jt, v):
@@ -53,8 +57,10 @@ def rxT_vec(jt, v):
     return [v[0], add(mul(c, v[1]), mul(s, v[2])), sub(mul(c, v[2]), mul(s, v[1]))]
 
 
-def rz_vec(c, s, v):
-    return [sub(mul(c, v[0]), mul(s, v[1])), add(mul(s, v[0]), mul(c, v[1])), v[2]]
+def rz_vec(c, s, v, acc=(0.0, 0.0, 0.0)):
+    """acc + Rz v."""
+    return [sub(add(acc[0], mul(c, v[0])), mul(s, v[1])), add(add(acc[1], mul(s, v[0])), mul(c, v[1])),
+            add(acc[2], v[2])]
 
 
 def rzT_vec(c, s, v):
