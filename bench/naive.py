@@ -335,7 +335,6 @@ def check_against(robot, funcs: dict, seed: int = 7, trials: int = 3) -> dict:
     """Largest relative difference between each naive function (evaluated by CasADi) and rdm's
     compiled kernel of the same name, over random inputs; {name: rel_err}."""
     rng = np.random.default_rng(seed)
-    n = robot.n
     errs = {}
     for name, f in funcs.items():
         target = "mass_matrix" if name.startswith("mass_matrix") else name

@@ -8,13 +8,14 @@ into place when complete, so concurrent or interrupted builds never leave a half
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import os
 import re
 import shutil
 import sys
 import tempfile
 from pathlib import Path
+
+from rdm.build import import_module
 
 CSRC = Path(__file__).parent / "csrc"
 CFLAGS = ["-O2", "-std=c99", "-fno-math-errno"]
@@ -44,16 +45,6 @@ def _key(robot) -> str:
                  sys.version.encode()):
         h.update(hashlib.sha256(blob).digest())
     return h.hexdigest()[:16]
-
-
-def _import(so: Path, module: str):
-    if module in sys.modules:
-        return sys.modules[module]
-    spec = importlib.util.spec_from_file_location(module, os.fspath(so))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    sys.modules[module] = mod
-    return mod
 
 
 def _prune(root: Path, name: str, keep: Path, n: int = 4):
@@ -102,6 +93,6 @@ def load_core(robot):
             raise
         _prune(root, robot.name, keep=final)
     so = next(p for p in final.iterdir() if p.name.startswith(module) and p.suffix in (".so", ".pyd"))
-    mod = _import(so, module)
+    mod = import_module(so, module)
     _LOADED[key] = mod
     return mod

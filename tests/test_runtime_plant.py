@@ -70,7 +70,6 @@ def test_stiction_holds_below_breakaway_and_slides_above(red, base_cfg):
     dq, dqd = _hold_test(red, base_cfg, j, -1.3 * brk[j])
     assert dq[j] < -1e-4                                        # breaks away, in the torque's direction
     # without friction the same small torque moves the arm
-    sim = _sim(red, base_cfg, friction=False)
     cfg = copy.deepcopy(base_cfg)
     cfg.plant["friction"] = False
     dq, _ = _hold_test(red, cfg, j, 0.9 * brk[j])
