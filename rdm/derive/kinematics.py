@@ -6,8 +6,10 @@ or +-90 deg and a few multiplications otherwise.
 """
 from __future__ import annotations
 
+import math
+
 from .algebra import add, cross, matvec, mul, neg, sub, var_mat, var_vec, vadd, vsub
-from .chain import Chain
+from .chain import Chain, _clean
 
 
 class JointTrig:
@@ -21,22 +23,10 @@ class JointTrig:
                 self.c.append(B.var(B.cos(th)))
                 self.s.append(B.var(B.sin(th)))
                 self.d.append(jt.d)
-            else:
-                self.c.append(_c(jt.theta))
-                self.s.append(_s(jt.theta))
+            else:             # a prismatic joint's angle is the constant offset
+                self.c.append(_clean(math.cos(jt.theta)))
+                self.s.append(_clean(math.sin(jt.theta)))
                 self.d.append(B.var(add(qi, jt.d)))
-
-
-def _c(x):
-    import math
-    from .chain import _clean
-    return _clean(math.cos(x))
-
-
-def _s(x):
-    import math
-    from .chain import _clean
-    return _clean(math.sin(x))
 
 
 # --- rotations applied to vectors -------------------------------------------------------------
