@@ -349,6 +349,20 @@ def runtime_section(R):
     return out
 
 
+
+def _loglog(ax, ticks, ylabel, title):
+    import matplotlib.ticker
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xticks(ticks)
+    ax.set_xticklabels([str(x) for x in ticks])
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xlabel("joints n")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.3)
+
 def plot(R, path: Path):
     S = R.get("scale")
     if not S:
@@ -375,16 +389,7 @@ def plot(R, path: Path):
                 label=f"ID fit {fits['inverse_dynamics']['coef'][0]:.0f}/joint")
         a1.plot(xx, np.polyval(fits["mass_matrix"]["coef"], xx), "k:", lw=0.8,
                 label=f"M fit {fits['mass_matrix']['coef'][0]:.1f} n²")
-    a1.set_xscale("log")
-    a1.set_yscale("log")
-    a1.set_xticks(ns)
-    a1.set_xticklabels([str(x) for x in ns])
-    a1.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-    a1.set_xlabel("joints n")
-    a1.set_ylabel("operations (add + mul)")
-    a1.set_title("op count of the generated C (casadi back-end)")
-    a1.legend(fontsize=7)
-    a1.grid(True, which="both", alpha=0.3)
+    _loglog(a1, ns, "operations (add + mul)", "op count of the generated C (casadi back-end)")
     for name, D, limit, mark in (("casadi generate", C, S["limits"]["casadi"], "o-"),
                                  ("sympy generate", Y, S["limits"]["sympy"], "s-")):
         pts = [(int(k[5:]), D[k]["generate_seconds"]) for k in allkeys if D.get(k, {}).get("status") == "ok"]
@@ -400,16 +405,7 @@ def plot(R, path: Path):
     if to:
         a2.plot(to, [S["limits"]["compile"]] * len(to), "kx", ms=10, label=f"compile: limit {S['limits']['compile']:.0f} s hit")
     a2.axhline(60, color="grey", lw=0.8, ls="--", label="60 s")
-    a2.set_xscale("log")
-    a2.set_yscale("log")
-    a2.set_xticks(nall)
-    a2.set_xticklabels([str(x) for x in nall])
-    a2.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-    a2.set_xlabel("joints n")
-    a2.set_ylabel("seconds")
-    a2.set_title("generation (all functions) and compile time")
-    a2.legend(fontsize=7)
-    a2.grid(True, which="both", alpha=0.3)
+    _loglog(a2, nall, "seconds", "generation (all functions) and compile time")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -32,6 +32,12 @@ def get_robot(name: str, backend: str):
     return _CACHE[key]
 
 
+@pytest.fixture(scope="session")
+def red():
+    """REDIESTRO, CasADi back-end: the robot of the runtime tests."""
+    return get_robot("rediestro", "casadi")
+
+
 @pytest.fixture(scope="session", params=ROBOTS)
 def robot_name(request):
     return request.param

@@ -11,18 +11,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import rdm
 from runtime import core, redundancy, task
 from runtime.controller import Controller, ControllerParams
 from runtime.loop import Simulation
 from runtime.scenarios import load
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-@pytest.fixture(scope="module")
-def red():
-    return rdm.load(ROOT / "robots" / "rediestro.yaml")
 
 
 def _params(sim, cfg):

@@ -8,17 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import rdm
 from runtime import plant, sensor
 from runtime.loop import Simulation
 from runtime.scenarios import load
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-@pytest.fixture(scope="module")
-def red():
-    return rdm.load(ROOT / "robots" / "rediestro.yaml")
 
 
 @pytest.fixture(scope="module")

@@ -8,17 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import rdm
 from runtime import ideal
 from runtime.loop import Simulation
 from runtime.scenarios import load, run_runs, run_scenario, summarise
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-@pytest.fixture(scope="module")
-def red():
-    return rdm.load(ROOT / "robots" / "rediestro.yaml")
 
 
 @pytest.fixture(scope="module")

@@ -6,18 +6,11 @@ import math
 from pathlib import Path
 
 import numpy as np
-import pytest
 
-import rdm
 from runtime import frames, task, trajectory
 from runtime.core import load_core
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-@pytest.fixture(scope="module")
-def red():
-    return rdm.load(ROOT / "robots" / "rediestro.yaml")
 
 
 def test_quintic_matches_boundary_conditions():
