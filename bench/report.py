@@ -7,19 +7,21 @@ import json
 import sys
 from pathlib import Path
 
+from rdm.report import thesis_text, thesis_total
+
 from .common import BENCH, BUILD
 
-# (row, rdm function, thesis Table A-2 total, as printed, op target)
-OPS_ROWS = [
-    ("inverse dynamics", "inverse_dynamics", 1150, "1150", 575),
-    ("inertia matrix", "mass_matrix", 2147, "2147 (962 + 1185)", 650),
-    ("Coriolis + gravity + external force", "bias_forces", 1041, "1041 (505 + 536)", 520),
-    ("gravity vector", "gravity", 374, "374 (148 + 226)", 190),
-    ("Coriolis C q̇", "coriolis", 1026, "1026 (495 + 531)", 510),
-    ("pose + Jacobian + J̇q̇", "pose_jacobian_jdot", 742, "742 (322 + 420)", 450),
-    ("angle-axis → ω, ω̇", "angle_axis_rates", 350, "350 (144 + 206)", 175),
-    ("redundancy-resolution products", "rr_products", 434, "434", 300),
-]
+# (row, rdm function, thesis Table A-2 total, as printed, op target of issue 3); Table A-2 is rdm.report's
+OPS_ROWS = [(label, f, thesis_total(f), thesis_text(f), target) for label, f, target in (
+    ("inverse dynamics", "inverse_dynamics", 575),
+    ("inertia matrix", "mass_matrix", 650),
+    ("Coriolis + gravity + external force", "bias_forces", 520),
+    ("gravity vector", "gravity", 190),
+    ("Coriolis C q̇", "coriolis", 510),
+    ("pose + Jacobian + J̇q̇", "pose_jacobian_jdot", 450),
+    ("angle-axis → ω, ω̇", "angle_axis_rates", 175),
+    ("redundancy-resolution products", "rr_products", 300),
+)]
 OTHER_OPS = ("forward_kinematics", "jacobian", "jacobian_dot_qd", "coriolis_matrix", "forward_dynamics")
 # (rdm function, Pinocchio timing name, target ratio Pinocchio / rdm)
 TIME_ROWS = [

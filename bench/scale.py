@@ -18,11 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
+from rdm.build import CFLAGS
+
 from .common import BUILD, CC, ROOT, log, run
 
 SIZES = (3, 7, 14, 30)
 PROBES = (50,)      # generation only (no compile, no timing, not in the fits): where does sympy stop?
-RDM_CFLAGS = ["-O2", "-std=c99", "-fno-math-errno", "-fPIC"]     # rdm/build.py's flags
+RDM_CFLAGS = [*CFLAGS, "-fPIC"]                                   # rdm/build.py's flags
 _FUNC = re.compile(r"^void (\w+)\((.*?)\)\n\{\n(.*?)^\}\n", re.S | re.M)
 _HELPER = re.compile(r"^(?:/\*(?:(?!\*/).)*\*/\n)?static void \w+\(.*?\)\n\{\n.*?^\}\n", re.S | re.M)
 

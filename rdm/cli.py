@@ -19,6 +19,7 @@ def _cmd_check(a):
 
 def _cmd_generate(a):
     from .generate import generate, read_manifest
+    from .loader import _default_out
     from .model import load_model
     model = load_model(a.robot)
     out = Path(a.out) if a.out else _default_out(a.robot)
@@ -41,11 +42,6 @@ def _cmd_demo(a):
 def _cmd_simulate(a):
     from runtime.scenarios import run_scenario
     run_scenario(a.name, out=a.out, robot=a.robot)
-
-
-def _default_out(robot):
-    from .loader import _default_out as d
-    return d(robot)
 
 
 def main(argv=None) -> int:

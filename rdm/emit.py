@@ -57,10 +57,10 @@ def lanes(k: int) -> int:
     return -(-k // LANE_MULTIPLE) * LANE_MULTIPLE
 
 
-def body(fn: ir.Function, robot: str) -> list:
+def body(fn: ir.Function, robot: str, batch_early) -> list:
     names = {}
     lines = []
-    batch, early = trig_batch(fn)
+    batch, early = batch_early
     slot = {a: i for i, a in enumerate(batch)}
 
     def emit(k):
@@ -115,17 +115,19 @@ def body(fn: ir.Function, robot: str) -> list:
 
 def render(robot: str, functions: list, specs: dict, meta: dict) -> tuple[str, str]:
     """Return (header, source) text for a list of optimised IR functions."""
-    fs = []
+    fs, sizes = [], set()
     for fn in functions:
+        batch_early = trig_batch(fn)
+        if batch_early[0]:
+            sizes.add(lanes(len(batch_early[0])))
         short = fn.name[len(robot) + 1:]
         spec = specs[short]
         fs.append({
             "name": short, "symbol": fn.name, "doc": fn.doc, "thesis": spec.thesis, "params": params(fn),
             "inputs": [{"name": n, "size": s, "doc": d} for n, s, d in fn.inputs],
             "outputs": [{"name": n, "size": s, "doc": d} for n, s, d in fn.outputs],
-            "body": body(fn, robot)})
-    sizes = sorted({lanes(len(trig_batch(fn)[0])) for fn in functions if trig_batch(fn)[0]})
+            "body": body(fn, robot, batch_early)})
     ctx = dict({"level": DEFAULT_LEVEL}, **meta, robot=robot, guard=f"RDM_{robot.upper()}_H", functions=fs,
-               sincos_sizes=sizes)
+               sincos_sizes=sorted(sizes))
     return (_TEMPLATES.get_template("header.h.j2").render(**ctx),
             _TEMPLATES.get_template("source.c.j2").render(**ctx))

@@ -8,6 +8,7 @@ The key hashes the description, the back-end, the optimisation level and the gen
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -29,6 +30,7 @@ DEFAULT_OUT = Path("generated")
 KEEP_BUILDS = 6
 
 
+@functools.cache
 def generator_digest() -> str:
     """Hash of the generator's own source, so a changed derivation invalidates every cache."""
     h = hashlib.sha256()

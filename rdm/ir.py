@@ -38,8 +38,8 @@ class Function:
                 c["mul"] += 1
             elif op in CALLS:
                 c[op] += 1
-            elif op in ("lt", "select"):
-                c["cmp"] += op == "lt"
+            elif op == "lt":
+                c["cmp"] += 1
         return c
 
 

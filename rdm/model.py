@@ -27,12 +27,11 @@ import json
 import math
 import re
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 import numpy as np
 import yaml
 
-from .errors import RdmInputError
+from .errors import RdmInputError, read_text, yaml_error
 
 IDENTIFIER = re.compile(r"^[a-z][a-z0-9_]{0,31}$")
 LENGTH_UNITS = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254}
@@ -230,7 +229,7 @@ def _inertia_tensor(rd: _Reader, raw, fld, convention) -> tuple:
     return tuple(tuple(float(x) for x in row) for row in tensor)
 
 
-def _parse_link(rd: _Reader, raw, i, units, inertia_convention, lscale, ascale) -> Link:
+def _parse_link(rd: _Reader, raw, i, inertia_convention, lscale, ascale) -> Link:
     fld = f"links[{i}]"
     rd.mapping(raw, fld, LINK_KEYS)
     name = raw.get("name", f"link{i + 1}")
@@ -283,7 +282,7 @@ def parse(data, source: str = "<robot>") -> RobotModel:
     links_raw = data.get("links")
     if not isinstance(links_raw, list) or not links_raw:
         rd.fail("links", "expected a non-empty list of links")
-    links = tuple(_parse_link(rd, raw, i, units, inertia_convention, lscale, ascale)
+    links = tuple(_parse_link(rd, raw, i, inertia_convention, lscale, ascale)
                   for i, raw in enumerate(links_raw))
     names = [l.name for l in links]
     if len(set(names)) != len(names):
@@ -312,18 +311,11 @@ def parse(data, source: str = "<robot>") -> RobotModel:
 
 def load_model(path) -> RobotModel:
     """Read and validate a robot YAML file."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise RdmInputError("file", f"cannot read: {e.strerror}", str(path)) from None
+    text = read_text(path)
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark else "document"
-        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-        raise RdmInputError(where, f"malformed YAML: {problem}", str(path)) from None
+        raise yaml_error(e, str(path)) from None
     return parse(data, str(path))
 
 

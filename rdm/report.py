@@ -27,6 +27,14 @@ def thesis_total(name):
     return row[3] if len(row) == 4 else row[1] + row[2]
 
 
+def thesis_text(name):
+    """Table A-2 as printed: 'add + mul = total' or 'total (add+mul)'; None if not in the table."""
+    row = TABLE_A2.get(name)
+    if row is None:
+        return None
+    return f"{thesis_total(name)} ({row[1]} + {row[2]})" if len(row) == 3 else f"{row[3]}"
+
+
 def table(manifest: dict) -> str:
     lines = ["| function | add | mul | total | sin/cos/sqrt | thesis RDM (Table A-2) | ratio |",
              "|---|---:|---:|---:|---|---|---:|"]

@@ -13,13 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rdm.model import rpy_matrix
 
-def rpy(g: float, b: float, a: float) -> np.ndarray:
-    """X-Y-Z fixed angles (C.1): R = Rz(a) Ry(b) Rx(g), radians."""
-    cg, sg, cb, sb, ca, sa = math.cos(g), math.sin(g), math.cos(b), math.sin(b), math.cos(a), math.sin(a)
-    return np.array([[ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg],
-                     [sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg],
-                     [-sb, cb * sg, cb * cg]])
+
+rpy = rpy_matrix       # X-Y-Z fixed angles (C.1): R = Rz(a) Ry(b) Rx(g), radians
 
 
 def rpy_angles(R: np.ndarray) -> np.ndarray:

@@ -2,11 +2,10 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import yaml
 
-from rdm.errors import RdmInputError
+from rdm.errors import RdmInputError, read_text, yaml_error
 
 
 class Doc:
@@ -42,20 +41,12 @@ def parse(text: str, source: str) -> Doc:
         finally:
             loader.dispose()
     except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark else "document"
-        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-        raise RdmInputError(where, f"malformed YAML: {problem}", source) from None
+        raise yaml_error(e, source) from None
     return Doc(data, lines, source)
 
 
 def load(path) -> Doc:
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise RdmInputError("file", f"cannot read: {e.strerror}", str(path)) from None
-    return parse(text, str(path))
+    return parse(read_text(path), str(path))
 
 
 def _convert(loader, node, path, lines, source):

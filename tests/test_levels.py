@@ -36,4 +36,3 @@ def test_levels_reduce_work():
             c = derive(spec, chain(model, level), get_backend("casadi")).count()
             counts.append(c["add"] + c["mul"])
         assert all(b <= a for a, b in zip(counts, counts[1:])), (spec.name, counts)
-    assert counts  # sanity

@@ -14,10 +14,6 @@ from .chain import Chain, dynamic_parameters
 from .kinematics import JointTrig, forward_motion, frames, origin, rx_vec, rz_vec, to_child, to_parent
 
 
-def _jmul(J, w):
-    return matvec(J, w)
-
-
 def p_mid(jt, d):
     """^{i-1}P_i in the parent frame turned by the twist, Rx(alpha)^T ^{i-1}P_i = [a, 0, d]."""
     return [jt.a, 0.0, d]
@@ -59,7 +55,7 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
         # F_i = m vd + wd x MS + w x (w x MS) = m vd + U MS;  N_i = J wd + w x (J w) + MS x vd
         tr = matvec(U, ms) if ch.level >= 3 else vadd(cross(wd, ms), cross(w, cross(w, ms)))
         Fi = vadd(vscale(jt.mass, vd), tr)
-        Ni = vadd(_jmul(J, wd), cross(w, var_vec(B, _jmul(J, w))), cross(ms, vd))
+        Ni = vadd(matvec(J, wd), cross(w, var_vec(B, matvec(J, w))), cross(ms, vd))
         F.append(var_vec(B, Fi))
         N.append(var_vec(B, Ni))
     # backward recursion: f_i = F_i + R f_{i+1},  n_i = N_i + R n_{i+1} + P_{i+1} x R f_{i+1}
