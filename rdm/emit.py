@@ -3,7 +3,11 @@
 Each non-trivial node becomes `const double vK = ...;`, inputs are read in place, constants are
 printed with 17 significant digits (negative ones in parentheses, so a sign is never an operation).
 sin/cos of the joint angles are evaluated in one call of a vectorisable helper (fdlibm's kernels,
-template source.c.j2) instead of one libm call each.
+template source.c.j2) instead of one libm call each. A product whose only use is a sum is printed
+fused with it, `RDM_FMA(a, b, c)` = a b + c (also a b - c and c - a b), which the template maps to C99's
+fma() where the target has a fast one (FP_FAST_FMA) and to plain arithmetic elsewhere: ISO C modes of
+GCC (-std=c99) never contract a b + c by themselves. Where both terms of a sum are such products, the one
+whose factors are ready last is fused, so the recursion's critical path is one operation shorter.
 """
 from __future__ import annotations
 
@@ -18,6 +22,7 @@ _TEMPLATES = jinja2.Environment(loader=jinja2.FileSystemLoader(Path(__file__).pa
                                 trim_blocks=True, lstrip_blocks=False, keep_trailing_newline=True,
                                 undefined=jinja2.StrictUndefined)
 _INFIX = {"add": "+", "sub": "-", "mul": "*", "div": "/", "lt": "<"}
+_LATENCY = {"sin": 20, "cos": 20, "sqrt": 16, "div": 14}     # in cycles; the rest 4 (add, mul, fma)
 MIN_BATCH = 3        # batch sin/cos of this many angles or more
 LANE_MULTIPLE = 4    # pad the batch so the helper's loop vectorises without a remainder
 
@@ -57,11 +62,46 @@ def lanes(k: int) -> int:
     return -(-k // LANE_MULTIPLE) * LANE_MULTIPLE
 
 
+def fusions(fn: ir.Function) -> dict:
+    """{sum node: (macro, product node, other term)} for every sum printed as a fused multiply-add.
+    A product qualifies if the sum is its only use; between two, the one with the later factors is
+    fused (estimated ready times, _LATENCY)."""
+    uses = [0] * len(fn.nodes)
+    for n in fn.nodes:
+        if n[0] not in ("in", "const"):
+            for x in n[1:]:
+                uses[x] += 1
+    for k in fn.outs:
+        uses[k] += 1
+    ready = [0] * len(fn.nodes)
+    fused = {}
+    for k, n in enumerate(fn.nodes):
+        if n[0] in ("in", "const"):
+            continue
+        ready[k] = max(ready[x] for x in n[1:]) + _LATENCY.get(n[0], 4)
+        if n[0] not in ("add", "sub"):
+            continue
+        best = None
+        for pos in (0, 1):
+            p, other = n[1 + pos], n[2 - pos]
+            if fn.nodes[p][0] != "mul" or uses[p] != 1:
+                continue
+            t = max(ready[fn.nodes[p][1]], ready[fn.nodes[p][2]], ready[other]) + 4
+            if best is None or t < best[0]:
+                macro = "RDM_FMA" if n[0] == "add" else ("RDM_FMS" if pos == 0 else "RDM_FNMA")
+                best = (t, (macro, p, other))
+        if best is not None:
+            ready[k], fused[k] = best
+    return fused
+
+
 def body(fn: ir.Function, robot: str, batch_early) -> list:
     names = {}
     lines = []
     batch, early = batch_early
     slot = {a: i for i, a in enumerate(batch)}
+    fused = fusions(fn)
+    folded = {p for _, p, _ in fused.values()}
 
     def emit(k):
         n = fn.nodes[k]
@@ -75,8 +115,14 @@ def body(fn: ir.Function, robot: str, batch_early) -> list:
         if op in ("sin", "cos") and n[1] in slot:
             names[k] = f"trig_{op[0]}[{slot[n[1]]}]"
             return
-        a = [names[x] for x in n[1:]]
-        if op in _INFIX:
+        if k in folded:             # printed inside the sum that uses it
+            return
+        a = [names[x] for x in n[1:] if x not in folded]
+        if k in fused:
+            macro, p, other = fused[k]
+            f1, f2 = (names[x] for x in fn.nodes[p][1:])
+            expr = f"{macro}({f1}, {f2}, {names[other]})"
+        elif op in _INFIX:
             expr = f"{a[0]} {_INFIX[op]} {a[1]}"
         elif op == "neg":
             expr = f"-{a[0]}"

@@ -85,33 +85,36 @@ def _sym(xx, yy, zz, xy, xz, yz):
     return [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]
 
 
-def _rot_sym_plane(B, J, i, j, k, c, s, c2, s2):
-    """R J R^T for a rotation by (c, s) in the (i, j) plane (k the axis), symmetric result built
-    from its six distinct entries; c2, s2 = cos, sin of the double angle."""
-    tot = add(J[i][i], J[j][j])
-    hd = mul(0.5, sub(J[i][i], J[j][j]))
-    ii = B.var(sub(add(mul(0.5, tot), mul(hd, c2)), mul(J[i][j], s2)))
-    jj = sub(tot, ii)
-    ij = add(mul(hd, s2), mul(J[i][j], c2))
-    ik = sub(mul(c, J[i][k]), mul(s, J[j][k]))
-    jk = add(mul(s, J[i][k]), mul(c, J[j][k]))
+def _rot_sym_plane(B, J, i, j, k, c, s, tw, A):
+    """A + R J R^T for a rotation by (c, s) in the (i, j) plane (k the axis), built from the six
+    distinct entries of the symmetric J; tw = (cos^2, sin cos, sin 2θ, cos 2θ). With D = J_ii - J_jj
+    and u = D cos^2 - J_ij sin 2θ: (R J R^T)_ii = J_jj + u, _jj = J_ii - u, _ij = J_ij cos 2θ + D sin cos
+    (9 operations, each entry three deep; A, the parent's own tensor, is added to the early terms)."""
+    cc, sc, s2, c2 = tw
+    D = sub(J[i][i], J[j][j])
+    u = B.var(sub(mul(D, cc), mul(J[i][j], s2)))
     out = [[None] * 3 for _ in range(3)]
-    out[i][i], out[j][j], out[k][k] = ii, jj, J[k][k]
-    out[i][j] = out[j][i] = ij
-    out[i][k] = out[k][i] = ik
-    out[j][k] = out[k][j] = jk
+    out[i][i] = add(add(A[i][i], J[j][j]), u)
+    out[j][j] = sub(add(A[j][j], J[i][i]), u)
+    out[k][k] = add(A[k][k], J[k][k])
+    out[i][j] = out[j][i] = add(add(A[i][j], mul(J[i][j], c2)), mul(D, sc))
+    out[i][k] = out[k][i] = sub(add(A[i][k], mul(c, J[i][k])), mul(s, J[j][k]))
+    out[j][k] = out[k][j] = add(add(A[j][k], mul(s, J[i][k])), mul(c, J[j][k]))
     return [[B.var(x) for x in row] for row in out]
 
 
-def _composite_twisted(B, jt, c, s, d, m, ms, J):
-    """Composite (m, MS, J) of links i..n about O_i -> its contribution about O_{i-1}, frame i-1:
-    Rz, the parallel-axis terms with P' = [a, 0, d] in the twisted frame, then Rx, on the six distinct
-    entries of the symmetric tensors."""
+def _double_angle(c, s):
+    """(cos^2, sin cos, sin 2θ, cos 2θ) for _rot_sym_plane."""
+    cc, sc = mul(c, c), mul(s, c)
+    return cc, sc, mul(2.0, sc), sub(mul(2.0, cc), 1.0)
+
+
+def _composite_twisted(B, jt, c, s, d, m, ms, J, own_ms, own_J):
+    """Composite (m, MS, J) of links i..n about O_i, frame i -> the composite of links i-1..n about
+    O_{i-1}, frame i-1 (the parent's own MS, J added): Rz, the parallel-axis terms with P' = [a, 0, d]
+    in the twisted frame, then Rx, on the six distinct entries of the symmetric tensors."""
     a = jt.a
     sp = var_vec(B, rz_vec(c, s, ms))                                     # Rz MS_i
-    c2 = B.var(sub(mul(c, c), mul(s, s)))
-    s2 = B.var(mul(2.0, mul(s, c)))
-    Jz = _rot_sym_plane(B, J, 0, 1, 2, c, s, c2, s2)
     # parallel-axis terms: m(|P|^2 I - P P^T) + 2(P.s)I - P s^T - s P^T
     ps = add(mul(a, sp[0]), mul(d, sp[2]))
     pa = _sym(add(mul(m, mul(d, d)), mul(2.0, mul(d, sp[2]))),
@@ -120,12 +123,13 @@ def _composite_twisted(B, jt, c, s, d, m, ms, J):
               neg(mul(a, sp[1])),
               neg(add(mul(m, mul(a, d)), add(mul(a, sp[2]), mul(d, sp[0])))),
               neg(mul(d, sp[1])))
-    Jm = _sym(*[B.var(add(Jz[r][k], pa[r][k])) for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
-    Jx = _rot_sym_plane(B, Jm, 1, 2, 0, jt.ca, jt.sa, jt.ca * jt.ca - jt.sa * jt.sa, 2 * jt.sa * jt.ca)
-    return rx_vec(jt, [add(sp[0], mul(m, a)), sp[1], add(sp[2], mul(m, d))]), Jx
+    pa = [[B.var(x) for x in row] for row in pa]
+    Jm = _rot_sym_plane(B, J, 0, 1, 2, c, s, [B.var(x) for x in _double_angle(c, s)], pa)
+    Jx = _rot_sym_plane(B, Jm, 1, 2, 0, jt.ca, jt.sa, _double_angle(jt.ca, jt.sa), own_J)
+    return rx_vec(jt, [add(sp[0], mul(m, a)), sp[1], add(sp[2], mul(m, d))], acc=own_ms), Jx
 
 
-def _composite_plain(B, jt, c, s, d, m, ms, J):
+def _composite_plain(B, jt, c, s, d, m, ms, J, own_ms, own_J):
     """The same step written directly: R J R^T as two full matrix rotations, parent-frame P."""
     P = origin(jt, d)
     sR = var_vec(B, to_parent(jt, c, s, ms))
@@ -133,7 +137,8 @@ def _composite_plain(B, jt, c, s, d, m, ms, J):
     RJRt = [to_parent(jt, c, s, [RJ[k][r] for k in range(3)]) for r in range(3)]  # rows of (R J) R^T
     A, Bm, PP = _skew_mul(P, sR), _skew_mul(sR, P), _skew_mul(P, P)
     dJ = [[sub(sub(RJRt[r][k], add(A[r][k], Bm[r][k])), mul(m, PP[r][k])) for k in range(3)] for r in range(3)]
-    return vadd(sR, vscale(m, P)), dJ
+    return vadd(own_ms, sR, vscale(m, P)), _sym(*[add(own_J[r][k], dJ[r][k])
+                                                  for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
 
 
 def mass_matrix(ch: Chain, B, trig: JointTrig):
@@ -148,10 +153,9 @@ def mass_matrix(ch: Chain, B, trig: JointTrig):
     for i in range(n - 1, 0, -1):
         jt = ch.joints[i]
         step = _composite_twisted if ch.level >= 2 else _composite_plain
-        dms, dJ = step(B, jt, trig.c[i], trig.s[i], trig.d[i], Mc[i], MS[i], Jc[i])
-        Jc[i - 1] = _sym(*[B.var(add(Jc[i - 1][r][k], dJ[r][k]))
-                           for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
-        MS[i - 1] = var_vec(B, vadd(MS[i - 1], dms))
+        ms, J = step(B, jt, trig.c[i], trig.s[i], trig.d[i], Mc[i], MS[i], Jc[i], MS[i - 1], Jc[i - 1])
+        Jc[i - 1] = [[B.var(x) for x in row] for row in J]
+        MS[i - 1] = var_vec(B, ms)
         Mc[i - 1] = add(Mc[i - 1], Mc[i])
     M = [[0.0] * n for _ in range(n)]
     for j in range(n):
