@@ -182,3 +182,41 @@ def test_hygiene_checker_detects_state():
     assert len(found) == 2 and "buf" in found[0] and "static double s" in found[1], found
     ok = "static const double k[2] = {1.0, 2.0};\nvoid f(const double *q, double *o) { const double v = q[0]; o[0] = v * k[1]; }\n"
     assert _state_problems(ok) == [], _state_problems(ok)
+
+
+def _native_has_fma() -> bool:
+    if GCC is None:
+        return False
+    r = subprocess.run([GCC, "-march=native", "-dM", "-E", "-"], input="", capture_output=True, text=True)
+    return r.returncode == 0 and "__FP_FAST_FMA " in r.stdout
+
+
+@pytest.mark.skipif(not _native_has_fma(), reason="no gcc, or the native target has no fused multiply-add")
+def test_fused_build_agrees(robot_name, tmp_path):
+    """The generated C compiled for a target with FMA (RDM_FMA -> fma(), the sin/cos helper fused)
+    against the module rdm.load built (no FMA at the default -O2): every function, random states,
+    plus angles over the sin/cos helper's whole range."""
+    import ctypes
+    robot = get_robot(robot_name, "casadi")
+    c, _ = _sources(robot)
+    so = tmp_path / "fused.so"
+    r = subprocess.run([GCC, *STRICT, "-O2", "-march=native", "-fPIC", "-shared", "-I", str(c.parent), str(c),
+                        "-o", str(so), "-lm"], capture_output=True, text=True)
+    assert r.returncode == 0 and not r.stderr.strip(), r.stderr[:3000]
+    assert "fma(" in subprocess.run([GCC, "-march=native", "-E", "-P", "-I", str(c.parent), str(c)],
+                                    capture_output=True, text=True).stdout, "RDM_FMA did not expand to fma()"
+    lib = ctypes.CDLL(str(so))
+    model = robot.model
+    for fname in FUNCTIONS:
+        spec = BY_NAME[fname]
+        fn = getattr(lib, f"{model.name}_{fname}")
+        cases = _cases(model, fname, 3)
+        if fname == "forward_kinematics":
+            cases += [[np.full(model.dof, x)] for x in (1e5 + 0.3, -np.pi / 2, 3 * np.pi / 4, 999999.9, 2e6)]
+        for args in cases:
+            outs = [np.empty(size) for _, size, _ in spec.outputs(model.dof)]
+            arrays = [np.ascontiguousarray(a, float) for a in args] + outs        # alive across the call
+            fn(*[a.ctypes.data_as(ctypes.c_void_p) for a in arrays])
+            for k, (x, y) in enumerate(zip(outs, _call(robot, fname, args))):
+                e = _relmax(x, y)
+                assert e < 1e-12, f"{robot_name}.{fname} output {k}: fused build vs default build {e:.3e}"
