@@ -17,6 +17,9 @@ BUILD = Path(os.environ.get("RDM_BENCH_BUILD", BENCH / "build"))
 CC = os.environ.get("CC", "gcc")
 CXX = os.environ.get("CXX", "g++")
 OPT = ["-O3", "-march=native"]            # the same for rdm, naive CasADi and Pinocchio
+# C in ISO mode (-std=c99) is never contracted to fused multiply-adds by GCC, C++ is (its default):
+# the C sources get contraction too, so every side may fuse a b + c (rdm's kernels also fuse explicitly)
+C_CONTRACT = ["-ffp-contract=fast"]
 _T0 = time.perf_counter()
 
 
@@ -70,7 +73,8 @@ def compile_c(sources, exe: Path, extra=(), timeout=None) -> dict:
     for s in sources:
         o = exe.parent / (Path(s).stem + ".o")
         t = time.perf_counter()
-        run([CC, *OPT, "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-c", s, "-o", o, *extra], timeout=timeout)
+        run([CC, *OPT, *C_CONTRACT, "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-c", s, "-o", o, *extra],
+            timeout=timeout)
         times[Path(s).name] = time.perf_counter() - t
         objs.append(o)
     run([CC, *OPT, *objs, "-o", exe, "-lm"])
@@ -113,7 +117,7 @@ def machine() -> dict:
     simd = [f for f in ("avx512f", "avx2", "fma", "avx") if f in flags]
     return {"cpu": cpu_model(), "cores": os.cpu_count(), "simd": simd, "kernel": platform.release(),
             "python": platform.python_version(), "cc": compiler_version(CC), "cxx": compiler_version(CXX),
-            "flags": " ".join(OPT)}
+            "flags": " ".join(OPT) + f" (C: + {' '.join(C_CONTRACT)}, what g++ does by default)"}
 
 
 def have(tool: str) -> bool:

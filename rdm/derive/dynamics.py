@@ -126,7 +126,17 @@ def _composite_twisted(B, jt, c, s, d, m, ms, J, own_ms, own_J):
     pa = [[B.var(x) for x in row] for row in pa]
     Jm = _rot_sym_plane(B, J, 0, 1, 2, c, s, [B.var(x) for x in _double_angle(c, s)], pa)
     Jx = _rot_sym_plane(B, Jm, 1, 2, 0, jt.ca, jt.sa, _double_angle(jt.ca, jt.sa), own_J)
-    return rx_vec(jt, [add(sp[0], mul(m, a)), sp[1], add(sp[2], mul(m, d))], acc=own_ms), Jx
+    msm = var_vec(B, [add(sp[0], mul(m, a)), sp[1], add(sp[2], mul(m, d))])    # MS about O_{i-1}, twisted axes
+    # column i of M, first step for free: the wrench of a unit acceleration of joint i on links i..n,
+    # from the twisted-frame composite (about O_{i-1}) the step has just formed, then Rx
+    if jt.revolute:   # about z_i through P': f = z x (MS - m P'), n = Jm z + MS x (P' x z)
+        f = [neg(sp[1]), sp[0], 0.0]
+        nn = [add(Jm[0][2], mul(a, msm[2])), Jm[1][2], sub(Jm[2][2], mul(a, msm[0]))]
+    else:             # along z_i: f = m z, n = MS x z
+        f = [0.0, 0.0, m]
+        nn = [msm[1], neg(msm[0]), 0.0]
+    column = var_vec(B, rx_vec(jt, f)), var_vec(B, rx_vec(jt, nn))
+    return rx_vec(jt, msm, acc=own_ms), Jx, column
 
 
 def _composite_plain(B, jt, c, s, d, m, ms, J, own_ms, own_J):
@@ -138,22 +148,25 @@ def _composite_plain(B, jt, c, s, d, m, ms, J, own_ms, own_J):
     A, Bm, PP = _skew_mul(P, sR), _skew_mul(sR, P), _skew_mul(P, P)
     dJ = [[sub(sub(RJRt[r][k], add(A[r][k], Bm[r][k])), mul(m, PP[r][k])) for k in range(3)] for r in range(3)]
     return vadd(own_ms, sR, vscale(m, P)), _sym(*[add(own_J[r][k], dJ[r][k])
-                                                  for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
+                                                  for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))]), None
 
 
 def mass_matrix(ch: Chain, B, trig: JointTrig):
     """Composite-rigid-body algorithm (the thesis' inertia matrix) on the base parameters: composite
     mass, first moment and inertia of links i..n about O_i, then each column propagated down the chain,
-    every step in the twisted parent frame (Rz, then the offset [a, 0, d], then the constant Rx)."""
+    every step in the twisted parent frame (Rz, then the offset [a, 0, d], then the constant Rx). From
+    level 2 a column's first step comes out of the composite step (its twisted-frame composite about
+    O_{i-1}), so column j costs j - 1 wrench steps less one."""
     ch = dynamic_parameters(ch)
     n = ch.n
     Mc = [jt.mass for jt in ch.joints]
     MS = [list(jt.ms) for jt in ch.joints]
     Jc = [[list(r) for r in jt.j] for jt in ch.joints]
+    first = [None] * n        # column j's wrench in frame j-1, if the composite step formed it
     for i in range(n - 1, 0, -1):
         jt = ch.joints[i]
         step = _composite_twisted if ch.level >= 2 else _composite_plain
-        ms, J = step(B, jt, trig.c[i], trig.s[i], trig.d[i], Mc[i], MS[i], Jc[i], MS[i - 1], Jc[i - 1])
+        ms, J, first[i] = step(B, jt, trig.c[i], trig.s[i], trig.d[i], Mc[i], MS[i], Jc[i], MS[i - 1], Jc[i - 1])
         Jc[i - 1] = [[B.var(x) for x in row] for row in J]
         MS[i - 1] = var_vec(B, ms)
         Mc[i - 1] = add(Mc[i - 1], Mc[i])
@@ -168,7 +181,12 @@ def mass_matrix(ch: Chain, B, trig: JointTrig):
             f = [0.0, 0.0, Mc[j]]
             nn = [MS[j][1], neg(MS[j][0]), 0.0]
             M[j][j] = add(f[2], jt.armature)
-        for i in range(j, 0, -1):
+        top = j
+        if first[j] is not None:
+            f, nn = first[j]
+            M[j - 1][j] = M[j][j - 1] = nn[2] if ch.joints[j - 1].revolute else f[2]
+            top = j - 1
+        for i in range(top, 0, -1):
             ji = ch.joints[i]
             f, nn = to_parent_wrench(B, ch.level, ji, trig.c[i], trig.s[i], trig.d[i], f, nn)
             M[i - 1][j] = nn[2] if ch.joints[i - 1].revolute else f[2]
