@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from .algebra import add, cross, is_num, is_zero, matvec, mul, neg, sub, var_mat, var_vec, vadd, vsub
+from .algebra import add, cross, matvec, mul, neg, sub, var_mat, var_vec, vadd, vsub
 from .chain import Chain, _clean
 
 
@@ -34,31 +34,8 @@ class JointTrig:
 # An optional `acc` is added first, a + (R v), as ((a + R_k0 v_0) + R_k1 v_1): the recursive vector v
 # comes last, so with fused multiply-adds it is two operations deep instead of three.
 
-def twist(jt, y, z, inverse=False):
-    """(y, z) turned by the constant twist alpha (by -alpha with inverse): (c y - s z, s y + c z).
-
-    For a general angle, three shears, y1 = y - t z, z' = z + s y1, y' = y1 - t z' with t = tan(alpha/2),
-    s = sin(alpha) (alpha reduced to |alpha| <= 90 deg by a half turn, which only flips signs): the same
-    six operations as the matrix product, but three fused multiply-adds instead of four instructions.
-    Exact 0, +-90 and 180 deg twists, and known entries (a zero, a constant), keep the product form,
-    which folds them."""
-    ca, sa = jt.ca, jt.sa
-    if is_zero(ca) or is_zero(sa) or is_num(y) or is_num(z):
-        sa = -sa if inverse else sa
-        return sub(mul(ca, y), mul(sa, z)), add(mul(sa, y), mul(ca, z))
-    a = -jt.alpha if inverse else jt.alpha
-    if abs(a) > math.pi / 2:                  # Rx(a) = Rx(a -+ pi) Rx(pi), Rx(pi) = diag(1, -1, -1)
-        a -= math.copysign(math.pi, a)
-        y, z = neg(y), neg(z)
-    t, s = math.tan(a / 2), math.sin(a)
-    y1 = sub(y, mul(t, z))
-    z1 = add(z, mul(s, y1))
-    return sub(y1, mul(t, z1)), z1
-
-
 def rx_vec(jt, v, acc=(0.0, 0.0, 0.0)):
-    """acc + Rx(alpha) v, as products: a constant scaling of an entry of v folds into them (down the
-    CRBA columns the shears of `twist` would cost more)."""
+    """acc + Rx(alpha) v."""
     c, s = jt.ca, jt.sa
     return [add(acc[0], v[0]), sub(add(acc[1], mul(c, v[1])), mul(s, v[2])),
             add(add(acc[2], mul(s, v[1])), mul(c, v[2]))]
@@ -66,7 +43,8 @@ def rx_vec(jt, v, acc=(0.0, 0.0, 0.0)):
 
 def rxT_vec(jt, v):
     """Rx(alpha)^T v."""
-    return [v[0], *twist(jt, v[1], v[2], inverse=True)]
+    c, s = jt.ca, jt.sa
+    return [v[0], add(mul(c, v[1]), mul(s, v[2])), sub(mul(c, v[2]), mul(s, v[1]))]
 
 
 def rz_vec(c, s, v, acc=(0.0, 0.0, 0.0)):
@@ -112,9 +90,9 @@ def frames(ch: Chain, B, trig: JointTrig):
     Rs, ps = [], []
     for i, jt in enumerate(ch.joints):
         cols = [[R[r][k] for r in range(3)] for k in range(3)]
-        # [c1, c2] = [cols1, cols2] Rx(alpha): each row (x, y) -> (ca x + sa y, ca y - sa x)
-        c1, c2 = zip(*[twist(jt, x, y, inverse=True) for x, y in zip(cols[1], cols[2])])
-        c1, c2 = list(c1), var_vec(B, list(c2))
+        ca, sa = jt.ca, jt.sa
+        c1 = [add(mul(ca, x), mul(sa, y)) for x, y in zip(cols[1], cols[2])]
+        c2 = var_vec(B, [sub(mul(ca, y), mul(sa, x)) for x, y in zip(cols[1], cols[2])])
         # o_i = o_{i-1} + R_{i-1} Rx(alpha) [a, 0, d]: the twisted frame's x and z columns
         p = var_vec(B, vadd(p, [mul(jt.a, x) for x in cols[0]], [mul(trig.d[i], x) for x in c2]))
         c, s = trig.c[i], trig.s[i]
