@@ -99,15 +99,19 @@ def ops_section(R):
            "list of the `cse`'d SX function, i.e. what its generated C executes). total (add + mul); add = "
            "add + sub + neg, mul = mul + div; sin/cos/sqrt listed apart.", "",
            f"| function | thesis RDM (Table A-2) | naive CasADi | rdm level 0 (plain) | rdm casadi (level {level}) "
-           "| rdm sympy | sin/cos (rdm) | target | met? | rdm / thesis |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+           "| rdm sympy | fused (rdm) | sin/cos (rdm) | target | met? | rdm / thesis |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for label, f, thesis, printed, target in OPS_ROWS:
         o = rd[f]["ops"]
         out.append(f"| {label} (`{f}`) | {printed} | {_ops(nv[f]['ops']) if f in nv else '—'} | "
                    f"{_ops(l0[f]['ops']) if l0 else '—'} | {_ops(o)} | {_ops(sy[f]['ops']) if sy else '—'} | "
-                   f"{_trig(o)} | ≤ {target} | {_yes(o['total'] <= target)} | {o['total'] / thesis:.2f} |")
+                   f"{o.get('fma', '—')} | {_trig(o)} | ≤ {target} | {_yes(o['total'] <= target)} | "
+                   f"{o['total'] / thesis:.2f} |")
     met = sum(rd[f]["ops"]["total"] <= t for _, f, _, _, t in OPS_ROWS)
-    out += ["", f"Op-count targets met: **{met} of {len(OPS_ROWS)}**.", ""]
+    out += ["", f"Op-count targets met: **{met} of {len(OPS_ROWS)}**. *fused*: how many of rdm's add + mul pairs "
+            "the C writes as one fused multiply-add (`RDM_FMA`, C99 `fma()` where the target has it; counted "
+            "above as one add and one mul, so a kernel issues total − fused arithmetic instructions).", ""]
+    out += geometry_rows(R, rd)
     ex = [("mass_matrix_id_columns", "inertia matrix as n inverse-dynamics columns"),
           ("mass_matrix_spatial", "inertia matrix by a 6×6 spatial-algebra CRBA")]
     notes = [f"{d}: {nv[k]['ops']['total']}" for k, d in ex if k in nv]
@@ -122,6 +126,25 @@ def ops_section(R):
                    f"{_ops(rd[f]['ops'])} | {_trig(rd[f]['ops'])} |")
     out.append("")
     return out
+
+
+def geometry_rows(R, rd):
+    """The same generator on REDIESTRO with right-angle twists (bench/geometry.py)."""
+    G = R.get("geometry")
+    if not G:
+        return []
+    out = ["What REDIESTRO's general twists cost: the same generator on the same arm with every twist rounded "
+           f"to a right angle ({', '.join(f'{a:g}' for a in G['twists_deg'])} deg; lengths, offsets, full inertia "
+           "tensors and tool unchanged; op counts only). With right angles, Rx(α) is a signed permutation and "
+           "the twist rotations of every recursion vanish; SYMORO+'s quoted 472–578 (M) and 722 (C q̇ + G + "
+           "wrench + friction) are for arms of that kind.", "",
+           "| function | rdm, REDIESTRO (twists as built) | rdm, right-angle twists | target | met (right angles)? |",
+           "|---|---|---|---|---|"]
+    for label, f, _, _, target in OPS_ROWS:
+        if f in G:
+            out.append(f"| {label} | {rd[f]['ops']['total']} | {G[f]['total']} | ≤ {target} | "
+                       f"{_yes(G[f]['total'] <= target)} |")
+    return out + [""]
 
 
 def levels_section(R):

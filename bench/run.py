@@ -2,7 +2,8 @@
 
   1. the Pinocchio comparison program (compiled once, cached in bench/build/pinocchio/)
   2. rdm's kernels for every robot in robots/ (fresh generation: generation and compile time, .so size)
-  3. the naive CasADi baseline of REDIESTRO (op counts, checked against rdm's kernels)
+  3. the naive CasADi baseline of REDIESTRO (op counts, checked against rdm's kernels); op counts of
+     REDIESTRO with its twists rounded to right angles (how much the general geometry costs)
   4. REDIESTRO at each optimisation level (op counts and ns of what each step buys)
   5. ns per call: one C harness (rdm, naive, levels, sin/cos floor) and the Pinocchio program on the
      same input pools, alternated over several rounds; Pinocchio's model checked against rdm first
@@ -24,7 +25,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import harness, naive, pinmodel, pinocchio_cpp, pycall, report, scale
+from . import geometry, harness, naive, pinmodel, pinocchio_cpp, pycall, report, scale
 from .common import BUILD, ROOT, log, machine
 
 KEY_FUNCTIONS = ("inverse_dynamics", "mass_matrix", "bias_forces", "gravity", "coriolis", "pose_jacobian_jdot",
@@ -131,6 +132,9 @@ def main(argv=None) -> int:
     log(f"naive functions agree with rdm's kernels to {worst:.1e} (relative)")
     if worst > 1e-8:
         raise RuntimeError(f"naive baseline disagrees with rdm: {R['naive']['check']}")
+
+    log("rediestro with right-angle twists: op counts of the table's functions")
+    R["geometry"] = geometry.counts(ROOT / "robots" / "rediestro.yaml", [f for _, f, *_ in report.OPS_ROWS])
 
     # 4. optimisation levels ------------------------------------------------------------------------
     from rdm.derive.chain import LEVELS, DEFAULT_LEVEL
