@@ -1,7 +1,7 @@
 // pinocchio_bench.cpp -- Pinocchio's C++ algorithms on the robot described in a text file written
 // by bench/pinmodel.py, timed with the same loop (timing.h) and the same input pools as the C harness.
 //
-//   pinocchio_bench MODEL check STATE        print rnea, crba, nle, g, aba, J, pose, J-dot q-dot at
+//   pinocchio_bench MODEL check STATE        print rnea, crba, nle, g, aba, C, J, pose, J-dot q-dot at
 //                                            the state in STATE (lines: q, qd, qdd, tau)
 //   pinocchio_bench MODEL time POOLDIR [repeats] [target_us] [function]
 //
@@ -129,6 +129,7 @@ int main(int argc, char **argv)
         print("nle", pin::nonLinearEffects(model, data, q, v).transpose());
         print("gravity", pin::computeGeneralizedGravity(model, data, q).transpose());
         print("aba", pin::aba(model, data, q, v, tau).transpose());
+        print("coriolis_matrix", pin::computeCoriolisMatrix(model, data, q, v));
         pin::Data::Matrix6x J(6, n);
         J.setZero();
         pin::computeFrameJacobian(model, data, q, tool, LWA, J);

@@ -118,6 +118,7 @@ def check(exe: Path, model, model_file: Path, robot, seed: int = 5) -> dict:
         "nonLinearEffects vs bias_forces": (out["nle"], robot.bias_forces(q, qd)),
         "computeGeneralizedGravity vs gravity": (out["gravity"], robot.gravity(q)),
         "aba vs forward_dynamics": (out["aba"], robot.forward_dynamics(q, qd, tau)),
+        "computeCoriolisMatrix vs coriolis_matrix": (out["coriolis_matrix"], robot.coriolis_matrix(q, qd).ravel()),
         "computeFrameJacobian vs jacobian": (out["jacobian"], robot.jacobian(q).ravel()),
         "frame placement vs pose": (np.r_[out["p"], out["R"]], np.r_[p, R.ravel()]),
         "classical acceleration vs J-dot q-dot": (out["jdot_qd"], a),

@@ -173,7 +173,7 @@ def main(argv=None) -> int:
     if pin_exe:
         R["pinocchio_check"] = pinocchio_cpp.check(pin_exe, model, mfile, robot)
         worst = max(R["pinocchio_check"].values())
-        log(f"Pinocchio's C++ model agrees with rdm to {worst:.1e} (relative; rnea, crba, nle, g, aba, J, pose, Jdot qd)")
+        log(f"Pinocchio's C++ model agrees with rdm to {worst:.1e} (relative; rnea, crba, nle, g, aba, C, J, pose, Jdot qd)")
         if worst > 1e-8:
             raise RuntimeError(f"the Pinocchio model differs from rdm's: {R['pinocchio_check']}")
     c_rounds, p_rounds = [], []

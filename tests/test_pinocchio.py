@@ -68,6 +68,8 @@ def test_against_pinocchio(robot, pin_models):
 
         nle = pin.nonLinearEffects(pm, pd, q, qd).copy()
         _check(m.name, "Coriolis C qd", robot.coriolis(q, qd), nle - G)
+        Cp = pin.computeCoriolisMatrix(pm, pd, q, qd).copy()      # the Christoffel-symbol matrix
+        _check(m.name, "Coriolis matrix", robot.coriolis_matrix(q, qd), Cp)
         _check(m.name, "bias forces", robot.bias_forces(q, qd, F), nle + Jp.T @ F)
 
         tau_p = pin.rnea(pm, pd, q, qd, qdd).copy() + Jp.T @ F        # rnea includes the armature

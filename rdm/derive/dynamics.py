@@ -1,5 +1,5 @@
-"""Rigid-body dynamics: Newton-Euler (InvDyn), composite-rigid-body mass matrix, gravity, the
-Christoffel-consistent Coriolis matrix and forward dynamics.
+"""Rigid-body dynamics: Newton-Euler (InvDyn), composite-rigid-body mass matrix, gravity and the
+LDL^T solve of forward dynamics (the Coriolis matrix is coriolis.py).
 
 Khalil's customised Newton-Euler: link parameters about the frame origin (first moment MS, inertia J),
 everything expressed in the moving joint frames, the twist rotation applied separately from the joint
@@ -9,9 +9,9 @@ entered as the load of the last link, so one recursion gives tau = M qdd + C qd 
 """
 from __future__ import annotations
 
-from .algebra import add, cross, dot, is_zero, matvec, mul, neg, sub, var_mat, var_vec, vadd, vneg, vscale, vsub
+from .algebra import add, cross, dot, matvec, mul, neg, sub, var_vec, vadd, vneg, vscale
 from .chain import Chain, dynamic_parameters
-from .kinematics import JointTrig, forward_motion, frames, origin, rx_vec, rz_vec, to_child, to_parent
+from .kinematics import JointTrig, forward_motion, origin, rx_vec, rz_vec, to_child, to_parent
 
 
 def p_mid(jt, d):
@@ -220,62 +220,6 @@ def gravity(ch: Chain, B, trig: JointTrig):
         MS = var_vec(B, vadd(list(ch.joints[i - 1].ms), sR, vscale(Mc, origin(jt, trig.d[i]))))
         Mc = Mc + ch.joints[i - 1].mass
     return G
-
-
-def coriolis_matrix(ch: Chain, B, trig: JointTrig, qd):
-    """C(q, qd) with M-dot - 2C skew-symmetric: C = sum_j m_j Jv_j^T Jv-dot_j
-    + Jw_j^T (I_j Jw-dot_j + [w_j]x I_j Jw_j), link Jacobians at the centres of mass, base axes."""
-    n = ch.n
-    Rs, ps, _, _ = frames(ch, B, trig)
-    z = [[R[0][2], R[1][2], R[2][2]] for R in Rs]
-    # base-frame angular velocity of each link, origin velocities
-    w, od = [0.0] * 3, [0.0] * 3
-    ws, ods = [], []
-    for i, jt in enumerate(ch.joints):
-        if i > 0:
-            od = var_vec(B, vadd(od, cross(w, vsub(ps[i], ps[i - 1]))))
-        if jt.revolute:
-            w = var_vec(B, vadd(w, vscale(qd[i], z[i])))
-        else:
-            od = var_vec(B, vadd(od, vscale(qd[i], z[i])))
-        ws.append(w)
-        ods.append(od)
-    zd = [var_vec(B, cross(ws[k], z[k])) for k in range(n)]
-    C = [[0.0] * n for _ in range(n)]
-    for j, jt in enumerate(ch.joints):
-        if jt.mass == 0 and all(is_zero(x) for r in jt.j for x in r):
-            continue
-        R = Rs[j]
-        com = [x / jt.mass for x in jt.ms] if jt.mass else [0.0, 0.0, 0.0]
-        cj = var_vec(B, vadd(ps[j], matvec(R, com)))
-        cjd = var_vec(B, vadd(ods[j], cross(ws[j], vsub(cj, ps[j]))))
-        Ic = [[jt.j[r][k] - jt.mass * ((com[0] ** 2 + com[1] ** 2 + com[2] ** 2) * (r == k) - com[r] * com[k])
-               for k in range(3)] for r in range(3)]
-        RIc = var_mat(B, [matvec(R, [Ic[0][k], Ic[1][k], Ic[2][k]]) for k in range(3)])  # RIc[k]: column k
-        Iw = var_mat(B, [matvec(R, [RIc[k][r] for k in range(3)]) for r in range(3)])    # rows of R Ic R^T
-        Jv, Jvd, Jw, Jwd = [], [], [], []
-        for k in range(j + 1):
-            if ch.joints[k].revolute:
-                r = vsub(cj, ps[k])
-                Jv.append(var_vec(B, cross(z[k], r)))
-                Jvd.append(var_vec(B, vadd(cross(zd[k], r), cross(z[k], vsub(cjd, ods[k])))))
-                Jw.append(z[k])
-                Jwd.append(zd[k])
-            else:
-                Jv.append(z[k])
-                Jvd.append(zd[k])
-                Jw.append(None)
-                Jwd.append(None)
-        wI = [matvec(Iw, x) if x is not None else None for x in Jw]                  # I Jw columns
-        wIw = [var_vec(B, cross(ws[j], x)) if x is not None else None for x in wI]   # [w] I Jw
-        IJwd = [var_vec(B, matvec(Iw, x)) if x is not None else None for x in Jwd]
-        for a in range(j + 1):
-            for b in range(j + 1):
-                term = mul(jt.mass, dot(Jv[a], Jvd[b]))
-                if Jw[a] is not None and Jw[b] is not None:
-                    term = add(term, dot(Jw[a], vadd(IJwd[b], wIw[b])))
-                C[a][b] = B.var(add(C[a][b], term))
-    return C
 
 
 def cholesky_solve(B, M, b):

@@ -7,7 +7,8 @@ from typing import Callable
 
 from .algebra import add, mul, var_vec, vsub
 from .chain import Chain
-from .dynamics import cholesky_solve, coriolis_matrix, gravity, mass_matrix, rnea
+from .coriolis import coriolis_matrix
+from .dynamics import cholesky_solve, gravity, mass_matrix, rnea
 from .kinematics import JointTrig, frames, jacobian_columns, jacobian_dot_qd, jacobian_dot_qd_recursive
 from .orientation import angle_axis_rates
 
@@ -147,8 +148,9 @@ SPECS = [
          lambda n: [("M", n * n, "n x n joint-space inertia matrix incl. rotor armature, row-major")],
          d_mass, "Joint-space inertia matrix by the composite-rigid-body recursion, with rotor armature."),
     Spec("coriolis_matrix", "4.3.14, 4.3.16", lambda n: [_q(n), _qd(n)],
-         lambda n: [("C", n * n, "n x n Coriolis/centrifugal matrix, M-dot - 2C skew, row-major")],
-         d_coriolis_matrix, "Christoffel-consistent Coriolis matrix: C(q, qd) qd = coriolis, M-dot - 2C skew."),
+         lambda n: [("C", n * n, "n x n Christoffel-symbol Coriolis matrix, M-dot - 2C skew, row-major")],
+         d_coriolis_matrix, "Coriolis matrix from the Christoffel symbols: C_ij = sum_k Gamma_ijk qd_k, "
+         "C qd = coriolis, M-dot - 2C skew (O(n^2))."),
     Spec("coriolis", "Coriolis, Table A-2", lambda n: [_q(n), _qd(n)],
          lambda n: [("c", n, "C(q, qd) qd")], d_coriolis, "Coriolis and centrifugal torques C(q, qd) qd."),
     Spec("gravity", "Gravity vector, Table A-2", lambda n: [_q(n)],
