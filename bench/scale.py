@@ -26,6 +26,7 @@ SIZES = (3, 7, 14, 30)
 PROBES = (50,)      # generation only (no compile, no timing, not in the fits): where does sympy stop?
 RDM_CFLAGS = [*CFLAGS, "-fPIC"]                                   # rdm/build.py's flags
 _FUNC = re.compile(r"^void (\w+)\((.*?)\)\n\{\n(.*?)^\}\n", re.S | re.M)
+_MACROS = re.compile(r"^#if.*?^#endif\n", re.S | re.M)       # the RDM_FMA block
 _HELPER = re.compile(r"^(?:/\*(?:(?!\*/).)*\*/\n)?static void \w+\(.*?\)\n\{\n.*?^\}\n", re.S | re.M)
 
 
@@ -125,8 +126,9 @@ def extract(c_file: Path, names, dest: Path, prefix: str = "") -> Path:
     if missing:
         raise KeyError(f"{c_file}: no function {', '.join(sorted(missing))}")
     dest.parent.mkdir(parents=True, exist_ok=True)
+    macros = "".join(m.group(0) for m in _MACROS.finditer(text))
     helpers = "\n".join(m.group(0) for m in _HELPER.finditer(text))     # static helpers (batched sin/cos)
-    dest.write_text("#include <math.h>\n\n" + helpers + "\n" + "\n".join("void " + k for k in keep))
+    dest.write_text("#include <math.h>\n\n" + macros + "\n" + helpers + "\n" + "\n".join("void " + k for k in keep))
     return dest
 
 

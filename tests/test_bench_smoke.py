@@ -4,6 +4,7 @@ cached binary already exists (it takes minutes to compile)."""
 from __future__ import annotations
 
 import copy
+import subprocess
 import sys
 from pathlib import Path
 
@@ -100,6 +101,13 @@ def test_scale_pieces(tmp_path):
     assert r["functions"]["inverse_dynamics"]["ops"]["total"] > 0 and r["dof"] == 3
     src = scale.extract(tmp_path / "w" / "chain3.c", ["chain3_inverse_dynamics"], tmp_path / "x.c", "P_")
     assert "void P_chain3_inverse_dynamics(" in src.read_text()
+    obj = tmp_path / "x.o"                     # self-contained: macros and helpers came along
+    for flags in ([], ["-march=native"]):
+        r = subprocess.run(["gcc", "-std=c99", "-O1", "-Wall", "-Werror", *flags, "-c", str(src), "-o", str(obj)],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr[:2000]
+        nm = subprocess.run(["nm", "-u", str(obj)], capture_output=True, text=True).stdout
+        assert "RDM_" not in nm, nm
     f = scale.fit([3, 7, 14, 30], [10 * n + 5 for n in (3, 7, 14, 30)], 1)
     assert abs(f["coef"][0] - 10) < 1e-9 and f["r2"] > 0.999999
     nr = pinocchio_cpp.NumericRobot(m)
