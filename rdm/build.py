@@ -7,7 +7,7 @@ import re
 import sys
 from pathlib import Path
 
-CFLAGS = ["-O2", "-std=c99", "-fno-math-errno"]
+CFLAGS = ["-O2", "-std=c99", "-fno-math-errno", "-g0"]   # after Python's -O3 -g: no debug info (REDIESTRO's .so 6.7 MB -> 0.16 MB)
 
 
 def cdef_from_header(header: str) -> str:
