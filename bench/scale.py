@@ -23,7 +23,7 @@ from rdm.build import CFLAGS
 from .common import BUILD, CC, ROOT, log, run
 
 SIZES = (3, 7, 14, 30)
-PROBES = (50,)      # generation only (no compile, no timing, not in the fits): where does sympy stop?
+PROBES = (50, 80)   # generation only (no compile, no timing, not in the fits): where does sympy stop?
 RDM_CFLAGS = [*CFLAGS, "-fPIC"]                                   # rdm/build.py's flags
 _FUNC = re.compile(r"^void (\w+)\((.*?)\)\n\{\n(.*?)^\}\n", re.S | re.M)
 _MACROS = re.compile(r"^#if.*?^#endif\n", re.S | re.M)       # the RDM_FMA block

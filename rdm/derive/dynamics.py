@@ -115,11 +115,11 @@ def _composite_twisted(B, jt, c, s, d, m, ms, J, own_ms, own_J):
     in the twisted frame, then Rx, on the six distinct entries of the symmetric tensors."""
     a = jt.a
     sp = var_vec(B, rz_vec(c, s, ms))                                     # Rz MS_i
-    # parallel-axis terms: m(|P|^2 I - P P^T) + 2(P.s)I - P s^T - s P^T
-    ps = add(mul(a, sp[0]), mul(d, sp[2]))
-    pa = _sym(add(mul(m, mul(d, d)), mul(2.0, mul(d, sp[2]))),
-              add(mul(m, add(mul(a, a), mul(d, d))), mul(2.0, ps)),
-              add(mul(m, mul(a, a)), mul(2.0, mul(a, sp[0]))),
+    # parallel-axis terms: m(|P|^2 I - P P^T) + 2(P.s)I - P s^T - s P^T; with P = [a, 0, d] the yy term
+    # is the sum of the xx and zz ones
+    xx = B.var(add(mul(m, mul(d, d)), mul(2.0, mul(d, sp[2]))))
+    zz = B.var(add(mul(m, mul(a, a)), mul(2.0, mul(a, sp[0]))))
+    pa = _sym(xx, add(xx, zz), zz,
               neg(mul(a, sp[1])),
               neg(add(mul(m, mul(a, d)), add(mul(a, sp[2]), mul(d, sp[0])))),
               neg(mul(d, sp[1])))
