@@ -9,7 +9,8 @@ from .algebra import add, mul, var_vec, vsub
 from .chain import Chain
 from .coriolis import coriolis_matrix
 from .dynamics import cholesky_solve, gravity, mass_matrix, rnea
-from .kinematics import JointTrig, frames, jacobian_columns, jacobian_dot_qd, jacobian_dot_qd_recursive
+from .kinematics import (JointTrig, frames, jacobian_columns, jacobian_dot_qd, jacobian_dot_qd_recursive,
+                         lever_arms)
 from .orientation import angle_axis_rates
 
 
@@ -48,9 +49,15 @@ def d_fk(ch, B, q):
     return [pt, _flat(Rt)]
 
 
+def _jacobian(ch, B, q):
+    """(trig, Rs, Rt, pt, Jv, Jw): the frames, the tool pose and the Jacobian columns."""
+    trig, Rs, _, Rt, _ = _pose(ch, B, q)
+    rs, pt = lever_arms(ch, B, trig, Rs)
+    return (trig, Rs, Rt, pt) + jacobian_columns(ch, Rs, rs)
+
+
 def d_jacobian(ch, B, q):
-    _, Rs, ps, _, pt = _pose(ch, B, q)
-    return [_flat(_jac_rows(*jacobian_columns(ch, Rs, ps, pt)))]
+    return [_flat(_jac_rows(*_jacobian(ch, B, q)[4:]))]
 
 
 def _jdot(ch, B, trig, Rs, Jv, Jw, qd):
@@ -60,14 +67,12 @@ def _jdot(ch, B, trig, Rs, Jv, Jw, qd):
 
 
 def d_jdot(ch, B, q, qd):
-    trig, Rs, ps, _, pt = _pose(ch, B, q)
-    Jv, Jw = jacobian_columns(ch, Rs, ps, pt)
+    trig, Rs, _, _, Jv, Jw = _jacobian(ch, B, q)
     return [_jdot(ch, B, trig, Rs, Jv, Jw, qd)]
 
 
 def d_pose_jac_jdot(ch, B, q, qd):
-    trig, Rs, ps, Rt, pt = _pose(ch, B, q)
-    Jv, Jw = jacobian_columns(ch, Rs, ps, pt)
+    trig, Rs, Rt, pt, Jv, Jw = _jacobian(ch, B, q)
     return [pt, _flat(Rt), _flat(_jac_rows(Jv, Jw)), _jdot(ch, B, trig, Rs, Jv, Jw, qd)]
 
 
@@ -114,8 +119,7 @@ def d_aa(ch, B, K, Kd, Kdd):
 
 
 def d_rr(ch, B, q, wp, wo, xp, xo):
-    _, Rs, ps, _, pt = _pose(ch, B, q)
-    Jv, Jw = jacobian_columns(ch, Rs, ps, pt)
+    Jv, Jw = _jacobian(ch, B, q)[4:]
     n = ch.n
     Jv_w = [var_vec(B, [mul(wp[r], Jv[j][r]) for r in range(3)]) for j in range(n)]
     Jw_w = [var_vec(B, [mul(wo[r], Jw[j][r]) for r in range(3)]) for j in range(n)]

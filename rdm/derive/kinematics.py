@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from .algebra import add, cross, matvec, mul, neg, sub, var_mat, var_vec, vadd, vsub
+from .algebra import add, cross, matvec, mul, neg, sub, var_mat, var_vec, vadd
 from .chain import Chain, _clean
 
 
@@ -106,14 +106,29 @@ def frames(ch: Chain, B, trig: JointTrig):
     return Rs, ps, var_mat(B, Rt), pt
 
 
-def jacobian_columns(ch: Chain, Rs, ps, pt):
+def lever_arms(ch: Chain, B, trig: JointTrig, Rs):
+    """p_t - o_i for every joint, and the tool position p_t, summed from the tool back to the base:
+    r_n = R_n P_tool, r_{i-1} = r_i + a x_{i-1} + d z_i (the twisted frame's x and z columns, as in
+    `frames`). The Jacobian needs only these differences: formed this way they cost no subtraction, and
+    the forward chain of origins is not needed at all."""
+    r = var_vec(B, matvec(Rs[-1], list(ch.tool_p)))
+    rs = [None] * ch.n
+    for i in range(ch.n - 1, -1, -1):
+        rs[i] = r
+        x = [Rs[i - 1][k][0] for k in range(3)] if i else [1.0, 0.0, 0.0]
+        r = var_vec(B, vadd(r, [mul(ch.joints[i].a, v) for v in x], [mul(trig.d[i], Rs[i][k][2]) for k in range(3)]))
+    return rs, r
+
+
+def jacobian_columns(ch: Chain, Rs, rs):
     """Geometric Jacobian of the tool point (3.3.3): linear rows z_i x (p_t - o_i) (revolute) or z_i
-    (prismatic), angular rows z_i (revolute) or 0, base axes. Returns (Jv, Jw) as lists of columns."""
+    (prismatic), angular rows z_i (revolute) or 0, base axes; rs[i] = p_t - o_i (`lever_arms`).
+    Returns (Jv, Jw) as lists of columns."""
     Jv, Jw = [], []
-    for jt, R, o in zip(ch.joints, Rs, ps):
+    for jt, R, r in zip(ch.joints, Rs, rs):
         z = [R[0][2], R[1][2], R[2][2]]
         if jt.revolute:
-            Jv.append(cross(z, vsub(pt, o)))
+            Jv.append(cross(z, r))
             Jw.append(z)
         else:
             Jv.append(z)
