@@ -37,7 +37,8 @@ LEVELS = {
        "J-dot q-dot by the acceleration recursion",
     1: "+ base inertial parameters (regrouped)",
     2: "+ steps in the twisted parent frame, symmetric tensor rotations",
-    3: "+ Khalil's U matrix, J-dot q-dot from the Jacobian columns (default)",
+    3: "+ Khalil's U matrix, J-dot q-dot from the Jacobian columns, Jacobian lever arms summed from the tool "
+       "(default)",
 }
 DEFAULT_LEVEL = 3
 

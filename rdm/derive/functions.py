@@ -50,9 +50,13 @@ def d_fk(ch, B, q):
 
 
 def _jacobian(ch, B, q):
-    """(trig, Rs, Rt, pt, Jv, Jw): the frames, the tool pose and the Jacobian columns."""
-    trig, Rs, _, Rt, _ = _pose(ch, B, q)
-    rs, pt = lever_arms(ch, B, trig, Rs)
+    """(trig, Rs, Rt, pt, Jv, Jw): the frames, the tool pose and the Jacobian columns (from level 3 with
+    the lever arms summed from the tool back, below it as p_t - o_i from the forward origins)."""
+    trig, Rs, ps, Rt, pt = _pose(ch, B, q)
+    if ch.level >= 3:
+        rs, pt = lever_arms(ch, B, trig, Rs)
+    else:
+        rs = [vsub(pt, o) for o in ps]
     return (trig, Rs, Rt, pt) + jacobian_columns(ch, Rs, rs)
 
 
