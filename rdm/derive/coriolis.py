@@ -35,7 +35,7 @@ from types import SimpleNamespace
 
 from .algebra import add, cross, dot, matvec, mul, neg, sub, var_mat, var_vec, vadd, vscale, vsub
 from .chain import Chain, dynamic_parameters
-from .dynamics import _composite_plain, _composite_twisted, to_parent_wrench
+from .dynamics import composite_step, to_parent_wrench
 from .kinematics import JointTrig, frames, rxT_vec, rzT_vec
 
 ZERO = (0.0, 0.0, 0.0)
@@ -115,7 +115,7 @@ def joint_forces(ch: Chain, B, trig: JointTrig, qd, vel):
     """The backward recursion: for every joint j, in frame j, (F_j, F1_j, G_j) of the module docstring;
     `ch` holds the base parameters."""
     n = ch.n
-    step = _composite_twisted if ch.level >= 2 else _composite_plain    # the mass matrix's step; [:2] = (MS, J)
+    step = composite_step(ch.level)           # the mass matrix's step; [:2] = (MS, J)
     m = [jt.mass for jt in ch.joints]
     MS = [list(jt.ms) for jt in ch.joints]
     J = [[list(r) for r in jt.j] for jt in ch.joints]

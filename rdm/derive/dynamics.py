@@ -151,6 +151,12 @@ def _composite_plain(B, jt, c, s, d, m, ms, J, own_ms, own_J):
                                                   for r, k in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))]), None
 
 
+def composite_step(level: int):
+    """The CRBA's composite step at an optimisation level: (B, jt, c, s, d, m, MS, J, own MS, own J) ->
+    (MS, J of links i-1..n about O_{i-1} in frame i-1, column i's first wrench or None)."""
+    return _composite_twisted if level >= 2 else _composite_plain
+
+
 def mass_matrix(ch: Chain, B, trig: JointTrig):
     """Composite-rigid-body algorithm (the thesis' inertia matrix) on the base parameters: composite
     mass, first moment and inertia of links i..n about O_i, then each column propagated down the chain,
@@ -163,9 +169,9 @@ def mass_matrix(ch: Chain, B, trig: JointTrig):
     MS = [list(jt.ms) for jt in ch.joints]
     Jc = [[list(r) for r in jt.j] for jt in ch.joints]
     first = [None] * n        # column j's wrench in frame j-1, if the composite step formed it
+    step = composite_step(ch.level)
     for i in range(n - 1, 0, -1):
         jt = ch.joints[i]
-        step = _composite_twisted if ch.level >= 2 else _composite_plain
         ms, J, first[i] = step(B, jt, trig.c[i], trig.s[i], trig.d[i], Mc[i], MS[i], Jc[i], MS[i - 1], Jc[i - 1])
         Jc[i - 1] = [[B.var(x) for x in row] for row in J]
         MS[i - 1] = var_vec(B, ms)
