@@ -220,3 +220,7 @@ def test_fused_build_agrees(robot_name, tmp_path):
             for k, (x, y) in enumerate(zip(outs, _call(robot, fname, args))):
                 e = _relmax(x, y)
                 assert e < 1e-12, f"{robot_name}.{fname} output {k}: fused build vs default build {e:.3e}"
+            if fname == "forward_kinematics":    # the fused sin/cos helper within ~1 ulp of libm
+                for k, (x, y) in enumerate(zip(outs, _numeric(model, fname, args))):
+                    err = np.max(np.abs(x - y) / np.maximum(1.0, np.abs(y)))   # a prismatic q may be 1e5 m
+                    assert err < 1e-14, f"{robot_name}: fused FK output {k} vs libm at {args[0]}: {err:.2e}"
