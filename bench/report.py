@@ -110,7 +110,12 @@ def ops_section(R):
     met = sum(rd[f]["ops"]["total"] <= t for _, f, _, _, t in OPS_ROWS)
     out += ["", f"Op-count targets met: **{met} of {len(OPS_ROWS)}**. *fused*: how many of rdm's add + mul pairs "
             "the C writes as one fused multiply-add (`RDM_FMA`, C99 `fma()` where the target has it; counted "
-            "above as one add and one mul, so a kernel issues total − fused arithmetic instructions).", ""]
+            "above as one add and one mul, so a kernel issues total − fused arithmetic instructions)."]
+    if "jacobian" in rd:
+        rr, jac = rd["rr_products"]["ops"]["total"], rd["jacobian"]["ops"]["total"]
+        out[-1] += (f" `rr_products` also computes J from q, as its signature asks: without the {jac} operations of "
+                    f"`jacobian` the products cost {rr - jac}, against the thesis' 434 given J.")
+    out.append("")
     out += geometry_rows(R, rd)
     ex = [("mass_matrix_id_columns", "inertia matrix as n inverse-dynamics columns"),
           ("mass_matrix_spatial", "inertia matrix by a 6×6 spatial-algebra CRBA")]
