@@ -162,7 +162,7 @@ def mass_matrix(ch: Chain, B, trig: JointTrig):
     mass, first moment and inertia of links i..n about O_i, then each column propagated down the chain,
     every step in the twisted parent frame (Rz, then the offset [a, 0, d], then the constant Rx). From
     level 2 a column's first step comes out of the composite step (its twisted-frame composite about
-    O_{i-1}), so column j costs j - 1 wrench steps less one."""
+    O_{i-1}), so column j needs j - 1 wrench steps instead of j."""
     ch = dynamic_parameters(ch)
     n = ch.n
     Mc = [jt.mass for jt in ch.joints]
