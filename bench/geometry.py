@@ -7,34 +7,33 @@ recursions apply (five vectors per joint in Newton-Euler, a symmetric tensor and
 CRBA step, two matrix columns per frame) costs nothing. Counts only: this arm is not built or timed."""
 from __future__ import annotations
 
-import copy
-
-import yaml
+import dataclasses
+import math
 
 from rdm.derive.chain import chain
 from rdm.derive.functions import BY_NAME, derive
-from rdm.model import parse
+from rdm.model import RobotModel
 from rdm.symbolic import get_backend
 
 
-def right_angle_variant(path):
-    """The robot of `path` with every alpha rounded to a multiple of 90 deg (units of the file)."""
-    with open(path) as f:
-        data = yaml.safe_load(f)
-    data = copy.deepcopy(data)
-    quarter = 90.0 if data.get("units", {}).get("angle", "rad") == "deg" else 1.5707963267948966
-    for link in data["links"]:
-        link["dh"]["alpha"] = round(float(link["dh"]["alpha"]) / quarter) * quarter
-    data["name"] = f"{data['name']}_right_angles"
-    return parse(data, source=f"{path} (twists rounded to 90 deg)")
+def right_angle_variant(model: RobotModel) -> RobotModel:
+    """`model` with every twist alpha rounded to a multiple of 90 deg, nothing else changed."""
+    q = math.pi / 2
+    links = tuple(dataclasses.replace(l, alpha=round(l.alpha / q) * q) for l in model.links)
+    return dataclasses.replace(model, name=f"{model.name}_right_angles", links=links, digest="")
 
 
-def counts(path, functions) -> dict:
-    """{function: {'add', 'mul', 'total'}} of the right-angle variant (CasADi back-end, default level)."""
-    model = right_angle_variant(path)
+def op_counts(model: RobotModel, functions) -> dict:
+    """{function: {'add', 'mul', 'total'}} of the derivation (CasADi back-end, default level)."""
     ch = chain(model)
-    out = {"twists_deg": [round(l.alpha * 57.29577951308232, 6) for l in model.links]}
+    out = {}
     for f in functions:
         c = derive(BY_NAME[f], ch, get_backend("casadi")).count()
         out[f] = {"add": c["add"], "mul": c["mul"], "total": c["add"] + c["mul"]}
     return out
+
+
+def counts(model: RobotModel, functions) -> dict:
+    """The op counts of the right-angle variant, and its twists in degrees."""
+    var = right_angle_variant(model)
+    return {"twists_deg": [round(math.degrees(l.alpha), 6) for l in var.links], **op_counts(var, functions)}

@@ -134,7 +134,7 @@ def main(argv=None) -> int:
         raise RuntimeError(f"naive baseline disagrees with rdm: {R['naive']['check']}")
 
     log("rediestro with right-angle twists: op counts of the table's functions")
-    R["geometry"] = geometry.counts(ROOT / "robots" / "rediestro.yaml", [f for _, f, *_ in report.OPS_ROWS])
+    R["geometry"] = geometry.counts(model, [f for _, f, *_ in report.OPS_ROWS])
 
     # 4. optimisation levels ------------------------------------------------------------------------
     from rdm.derive.chain import LEVELS, DEFAULT_LEVEL

@@ -134,19 +134,11 @@ def test_report_writes_from_partial_results(planar, tmp_path):
 def test_right_angle_variant_rounds_only_the_twists():
     from bench import geometry
     from rdm.model import load_model
-    path = ROOT / "robots" / "rediestro.yaml"
-    built, var = load_model(path), geometry.right_angle_variant(path)
+    built = load_model(ROOT / "robots" / "rediestro.yaml")
+    var = geometry.right_angle_variant(built)
     for a, b in zip(built.links, var.links):
         assert abs(b.alpha / (np.pi / 2) - round(b.alpha / (np.pi / 2))) < 1e-12
         assert abs(b.alpha - a.alpha) <= np.pi / 4 + 1e-12
         assert (b.a, b.d, b.mass) == (a.a, a.d, a.mass) and np.array_equal(b.inertia, a.inertia)
-    c = geometry.counts(path, ["gravity"])
-    assert 0 < c["gravity"]["total"] < robot_ops(built, "gravity")
-
-
-def robot_ops(model, f):
-    from rdm.derive.chain import chain
-    from rdm.derive.functions import BY_NAME, derive
-    from rdm.symbolic import get_backend
-    k = derive(BY_NAME[f], chain(model), get_backend("casadi")).count()
-    return k["add"] + k["mul"]
+    c = geometry.counts(built, ["gravity"])
+    assert 0 < c["gravity"]["total"] < geometry.op_counts(built, ["gravity"])["gravity"]["total"]
