@@ -20,7 +20,11 @@ from rdm.build import CFLAGS, assembling, cffi_build, import_module, intact, loa
 
 CSRC = Path(__file__).parent / "csrc"
 KERNELS = ("pose_jacobian_jdot", "mass_matrix", "bias_forces", "inverse_dynamics", "angle_axis_rates",
-           "rr_products")
+           "rr_products", "link_kinematics", "link_frames")
+# the runtime's own C, compiled with the robot's kernels: the loop (rt.c), collision avoidance (ca.c)
+# on the exact geometry (geometry.c); cffi's cdef is the three headers
+SOURCES = ("rt.c", "ca.c", "geometry.c")
+HEADERS = ("rt_api.h", "geometry.h", "ca.h")
 _LOADED: dict = {}
 
 
@@ -31,8 +35,9 @@ def cfg_header(name: str, dof: int) -> str:
 
 
 def cdef_text(dof: int) -> str:
-    """rt_api.h without preprocessor lines, RT_N substituted (cffi's cdef has no preprocessor)."""
-    text = (CSRC / "rt_api.h").read_text()
+    """rt_api.h, geometry.h and ca.h without preprocessor lines, RT_N substituted (cffi's cdef has no
+    preprocessor)."""
+    text = "\n".join((CSRC / h).read_text() for h in HEADERS)
     text = "\n".join(l for l in text.splitlines() if not l.lstrip().startswith("#"))
     return re.sub(r"\bRT_N\b", str(dof), text)
 
@@ -40,7 +45,7 @@ def cdef_text(dof: int) -> str:
 def _key(d: Path, robot, flags: list) -> str:
     h = hashlib.sha256()
     for blob in ((d / f"{robot.name}.c").read_bytes(), (d / f"{robot.name}.h").read_bytes(),
-                 (CSRC / "rt.c").read_bytes(), (CSRC / "rt_api.h").read_bytes(),
+                 *((CSRC / f).read_bytes() for f in SOURCES + HEADERS),
                  cfg_header(robot.name, robot.dof).encode(), " ".join(flags).encode(),
                  sys.version.encode()):
         h.update(hashlib.sha256(blob).digest())
@@ -86,8 +91,8 @@ def load_core(robot, cflags=()):
     flags = CFLAGS + list(cflags)
     key = _key(src, robot, flags)
     files = {f"{robot.name}.c": src / f"{robot.name}.c", f"{robot.name}.h": src / f"{robot.name}.h",
-             "rt.c": CSRC / "rt.c", "rt_api.h": CSRC / "rt_api.h", "rt_cfg.h": cfg_header(robot.name, robot.dof)}
+             **{f: CSRC / f for f in SOURCES + HEADERS}, "rt_cfg.h": cfg_header(robot.name, robot.dof)}
+    include = '#include "rt_cfg.h"\n' + "".join(f'#include "{h}"\n' for h in HEADERS)
     return build_module(src.parent.parent / ".runtime", robot.name, key, f"_rdm_rt_{robot.name}_{key}", files,
-                        '#include "rt_cfg.h"\n#include "rt_api.h"\n', ["rt.c", f"{robot.name}.c"],
-                        cdef_text(robot.dof), flags)
+                        include, [*SOURCES, f"{robot.name}.c"], cdef_text(robot.dof), flags)
 
