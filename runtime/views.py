@@ -1,0 +1,209 @@
+"""Views of the Chapter 3 configuration-control runs (PNG, matplotlib Agg, like runtime/plots.py).
+
+`runs` is a dict {variant name: Run} (runtime.avoidance.Run: t, log, pairs, obstacles, prim_names), all of
+one scenario. Lengths are shown in mm, angles in degrees.
+
+- `gaps_plot`: gap to each obstacle with its SOI margin (soi - radius: rows are active below it) and
+  the zero line, the self-collision minimum gap, position and orientation error norms, cond([J_P; J_O])
+  and W_v (Figures 3.12-3.18 in one page);
+- `joints_plot`: the joint angles of every variant with the robot's limits and, where given, the
+  JLA limits;
+- `snapshots`: the arm's primitives and the obstacles with their SOI (translucent) at key instants
+  (start, the instant of the minimum gap, end), one row per variant (CA off beside CA on for the H3
+  cases), one view angle and equal axis scales everywhere.
+"""
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import numpy as np
+
+from .plots import TITLE_WIDTH, plt, save
+
+ARM, BASE, OBSTACLE, CLOSE = "#d9822b", "#8c8c8c", "#3b7dd8", "#d62728"
+VIEW = (22.0, -58.0)              # elevation, azimuth (deg) of every 3-D view
+
+
+def gaps_plot(runs: dict, out: Path, title: str):
+    """Distances, tracking errors and conditioning over time, every variant on each panel."""
+    first = next(iter(runs.values()))
+    obstacles = tuple(first.obstacles)
+    panels = (["obstacles"] if obstacles else []) + ["self", "errors", "cond"]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.6 * len(panels) + 1), sharex=True,
+                             layout="constrained", squeeze=False)
+    fig.suptitle(textwrap.fill(title, TITLE_WIDTH))
+    ax = dict(zip(panels, axes[:, 0]))
+    styles = ["-", "--", ":", "-."]
+    for v, (name, run) in enumerate(runs.items()):
+        colour = f"C{v}"
+        log = run.log
+        if obstacles:
+            for k, ob in enumerate(obstacles):
+                ax["obstacles"].plot(run.t, 1000 * log["gap_obstacle"][:, k], color=colour,
+                                     ls=styles[k % len(styles)], label=f"{name}: {ob.name}")
+        ax["self"].plot(run.t, 1000 * log["gap_self"], color=colour, label=name)
+        ax["errors"].plot(run.t, 1000 * np.linalg.norm(log["ep"], axis=1), color=colour,
+                          label=f"{name}: position [mm]")
+        ax["errors"].plot(run.t, np.degrees(np.linalg.norm(log["eo"], axis=1)), color=colour, ls="--",
+                          label=f"{name}: orientation [deg]")
+        ax["cond"].plot(run.t, log["cond"], color=colour, label=f"{name}: cond")
+        ax["cond"].plot(run.t, log["wv"], color=colour, ls="--", label=f"{name}: W_v")
+    if obstacles:
+        a = ax["obstacles"]
+        for k, ob in enumerate(obstacles):
+            a.axhline(1000 * (ob.soi - ob.radius), color="0.4", lw=0.8, ls=styles[k % len(styles)])
+        a.axhline(0, color="k", lw=1)
+        a.set_ylabel("gap arm - obstacle [mm]\n(grey: SOI margin)")
+    ax["self"].axhline(0, color="k", lw=1)
+    ax["self"].set_ylabel("self-collision\nminimum gap [mm]")
+    ax["errors"].set_ylabel("tracking error\n|e_p| mm, |e_o| deg")
+    ax["cond"].set_ylabel("cond [J_P; J_O] (m, rad)\nand W_v")
+    ax["cond"].set_yscale("log")
+    axes[-1, 0].set_xlabel("time [s]")
+    for a in ax.values():
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, ncol=2)
+    return save(fig, out)
+
+
+def joints_plot(runs: dict, robot, out: Path, title: str, jla_limits=None):
+    """q_i(t) in degrees for every variant, the robot's joint limits (dashed) and the JLA limits
+    (`jla_limits` = (lower, upper) arrays in rad, dotted) where a variant used them."""
+    n = robot.dof
+    rows = (n + 1) // 2
+    fig, axes = plt.subplots(rows, 2, figsize=(11, 1.9 * rows + 1), sharex=True, layout="constrained",
+                             squeeze=False)
+    fig.suptitle(textwrap.fill(title, TITLE_WIDTH + 20))
+    for i in range(n):
+        a = axes[i // 2, i % 2]
+        for v, (name, run) in enumerate(runs.items()):
+            a.plot(run.t, np.degrees(run.log["q"][:, i]), color=f"C{v}", label=name)
+        link = robot.model.links[i]
+        lo, hi = np.degrees([link.lower, link.upper])
+        q = np.degrees(np.concatenate([r.log["q"][:, i] for r in runs.values()]))
+        span = max(q.max() - q.min(), 10.0)
+        for lim in (lo, hi):                       # a limit far outside the motion would flatten it
+            if q.min() - span <= lim <= q.max() + span:
+                a.axhline(lim, color="k", ls="--", lw=0.9)
+        if jla_limits is not None:
+            for lim in np.degrees([jla_limits[0][i], jla_limits[1][i]]):
+                if q.min() - span <= lim <= q.max() + span:
+                    a.axhline(lim, color="C3", ls=":", lw=1.2)
+        a.set_ylabel(f"q{i + 1} [deg]")
+        a.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    if n % 2:
+        axes[-1, 1].set_axis_off()
+    for a in axes[-1]:
+        a.set_xlabel("time [s]")
+    return save(fig, out)
+
+
+def key_instants(run) -> list:
+    """[(label, step index)]: start, minimum gap over all checked pairs, end."""
+    k = int(np.argmin(run.log["gap_min"]))
+    last = len(run.t) - 1
+    out = [("start", 0), (f"minimum gap {1000 * run.log['gap_min'][k]:.0f} mm", k), ("end", last)]
+    return [(label, i) for j, (label, i) in enumerate(out) if j == 0 or i != out[j - 1][1] or label == "end"]
+
+
+def _surface(a, kind, p0, p1, r, colour, alpha, res=14):
+    """Draw one primitive: a sphere; a cylinder (tube and flat caps); a capsule (tube and end spheres)."""
+    if kind == "sphere":
+        u, v = np.meshgrid(np.linspace(0, 2 * np.pi, res), np.linspace(0, np.pi, res // 2 + 1))
+        a.plot_surface(p0[0] + r * np.cos(u) * np.sin(v), p0[1] + r * np.sin(u) * np.sin(v),
+                       p0[2] + r * np.cos(v), color=colour, alpha=alpha, linewidth=0, shade=True)
+        return
+    e = p1 - p0
+    e1 = np.cross(e, [1.0, 0, 0] if abs(e[0]) < 0.9 * np.linalg.norm(e) else [0, 1.0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(e / np.linalg.norm(e), e1)
+    phi = np.linspace(0, 2 * np.pi, res)
+    ring = r * (np.outer(np.cos(phi), e1) + np.outer(np.sin(phi), e2))          # (res, 3)
+    X = np.stack([p0 + ring, p1 + ring])
+    a.plot_surface(X[..., 0], X[..., 1], X[..., 2], color=colour, alpha=alpha, linewidth=0, shade=True)
+    for c in (p0, p1):
+        if kind == "cylinder":
+            X = np.stack([c + 0 * ring, c + ring])
+            a.plot_surface(X[..., 0], X[..., 1], X[..., 2], color=colour, alpha=alpha, linewidth=0, shade=True)
+        else:
+            _surface(a, "sphere", c, c, r, colour, alpha, res)
+
+
+def _kind(shape) -> str:
+    return type(shape).__name__.lower()
+
+
+def _ends(shape):
+    p0 = shape.center if _kind(shape) == "sphere" else shape.p0
+    p1 = shape.center if _kind(shape) == "sphere" else shape.p1
+    return np.asarray(p0), np.asarray(p1)
+
+
+def snapshots(runs: dict, robot, out: Path, title: str, place):
+    """One row per variant, one column per key instant (`key_instants`); `place(robot, q)` gives the
+    world-placed arm primitives [(name, shape)] (runtime.avoidance.place_primitives). The closest pair
+    of the instant is joined by a red line."""
+    rows = [(name, run, key_instants(run)) for name, run in runs.items()]
+    cols = max(len(k) for _, _, k in rows)
+    fig = plt.figure(figsize=(4.2 * cols, 4.2 * len(rows) + 0.6), layout="constrained")
+    fig.suptitle(textwrap.fill(title, TITLE_WIDTH + 20))
+    scenes = []
+    for r, (name, run, instants) in enumerate(rows):
+        for c, (label, i) in enumerate(instants):
+            arm = place(robot, run.log["q"][i])
+            obs = [(ob, ob.at(run.t[i])) for ob in run.obstacles]
+            scenes.append((r * cols + c + 1, name, run, label, i, arm, obs))
+    pts = [p for *_, arm, obs in scenes for p in
+           [e for _, s in arm for e in _ends(s)] + [np.asarray(x) for _, (p0, p1, *_r) in obs for x in (p0, p1)]]
+    pts = np.array(pts)
+    centre = 0.5 * (pts.min(0) + pts.max(0))
+    half = 0.5 * (pts.max(0) - pts.min(0)).max() + 0.2
+    for cell, name, run, label, i, arm, obs in scenes:
+        a = fig.add_subplot(len(rows), cols, cell, projection="3d")
+        for pname, s in arm:
+            p0, p1 = _ends(s)
+            _surface(a, _kind(s), p0, p1, s.radius, BASE if pname.startswith("base") else ARM, 1.0)
+        for ob, (p0, p1, *_r) in obs:
+            p0, p1 = np.asarray(p0), np.asarray(p1)
+            _surface(a, ob.kind, p0, p1, ob.radius, OBSTACLE, 0.9)
+            if ob.soi > ob.radius:
+                _surface(a, ob.kind, p0, p1, ob.soi, OBSTACLE, 0.12)
+        _closest_line(a, run, i, arm, obs)
+        a.view_init(*VIEW)
+        for setlim, m in zip((a.set_xlim, a.set_ylim, a.set_zlim), centre):
+            setlim(m - half, m + half)
+        a.set_box_aspect((1, 1, 1))
+        a.set_xlabel("x [m]", fontsize=7)
+        a.set_ylabel("y [m]", fontsize=7)
+        a.set_zlabel("z [m]", fontsize=7)
+        a.tick_params(labelsize=6)
+        a.set_title(f"{name}: t = {run.t[i]:.2f} s ({label})", fontsize=9)
+    return save(fig, out)
+
+
+def _shape_of(name, arm, obs):
+    """The shape called `name`: an arm primitive or an obstacle (its real surface)."""
+    from .geometry import Capsule, Cylinder, Sphere
+    for n, s in arm:
+        if n == name:
+            return s
+    for ob, (p0, p1, *_r) in obs:
+        if ob.name == name:
+            if ob.kind == "sphere":
+                return Sphere(p0, ob.radius)
+            return (Cylinder if ob.kind == "cylinder" else Capsule)(p0, p1, ob.radius)
+    return None
+
+
+def _closest_line(a, run, i, arm, obs):
+    from .geometry import closest
+    k = int(run.log["pair_min"][i])
+    if not 0 <= k < len(run.pairs):
+        return
+    sa, sb = (_shape_of(n, arm, obs) for n in run.pairs[k])
+    if sa is None or sb is None:
+        return
+    _, pa, pb = closest(sa, sb)
+    a.plot(*np.stack([pa, pb]).T, color=CLOSE, lw=2)
