@@ -6,6 +6,7 @@ import os
 import platform
 import subprocess
 import sys
+import signal
 import sysconfig
 import time
 from pathlib import Path
@@ -105,3 +106,47 @@ def machine() -> dict:
     return {"cpu": cpu_model(), "cores": os.cpu_count(), "simd": simd, "kernel": platform.release(),
             "python": platform.python_version(), "cc": compiler_version(CC), "cxx": compiler_version(CXX),
             "flags": " ".join(OPT) + f" (C: + {' '.join(C_CONTRACT)}, what g++ does by default)"}
+
+
+class CachedBuild:
+    """A compiled program cached at `exe` (its name carries the key of everything it was built from),
+    or a background compile of it by `command(path) -> argv` (start() then wait())."""
+
+    def __init__(self, exe: Path, command, what: str):
+        self.exe, self.command, self.what = exe, command, what
+        self.proc = None
+        self.t0 = None
+        self.seconds = None        # compile time when compiled in this run
+        self.cached = self.exe.is_file()
+
+    def start(self):
+        if self.cached or self.proc is not None:
+            return self
+        self.exe.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.exe.with_suffix(".tmp")
+        self._tmp = tmp
+        self.log = open(self.exe.parent / "compile.log", "w")
+        self.t0 = time.perf_counter()
+        self.proc = subprocess.Popen(self.command(tmp), stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True)
+        return self
+
+    def wait(self, timeout=1800) -> Path:
+        if self.cached:
+            return self.exe
+        if self.proc is None:
+            self.start()
+        try:
+            rc = self.proc.wait(timeout=timeout)
+        except BaseException:          # interrupted or too slow: take the compiler down with us
+            os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait()
+            self._tmp.unlink(missing_ok=True)
+            raise
+        finally:
+            self.log.close()
+        if rc != 0:
+            raise RuntimeError(f"{self.what} failed to compile (see {self.exe.parent / 'compile.log'})")
+        self.seconds = time.perf_counter() - self.t0
+        self._tmp.replace(self.exe)
+        self.cached = True
+        return self.exe

@@ -3,13 +3,11 @@ bench/pinocchio_bench.cpp once with the harness' flags and cache the binary unde
 hash of its source, timing.h, the flags, the compiler and the Pinocchio version."""
 from __future__ import annotations
 
-import subprocess
-import time
 from pathlib import Path
 
 import numpy as np
 
-from .common import BENCH, BUILD, CXX, OPT, compiler_version, digest, run, site_include
+from .common import BENCH, BUILD, CXX, OPT, CachedBuild, compiler_version, digest, run, site_include
 
 SRC = BENCH / "pinocchio_bench.cpp"
 # Pinocchio's CMake interface definitions for header-only use (lib/cmake/pinocchio/pinocchioTargets.cmake)
@@ -49,49 +47,11 @@ def binary_path() -> Path:
     return BUILD / "pinocchio" / f"pinocchio_bench-{key}"
 
 
-class Build:
-    """The cached binary, or a background compile of it (start() then wait())."""
+class Build(CachedBuild):
+    """The cached Pinocchio program, or a background compile of it (start() then wait())."""
 
     def __init__(self):
-        self.exe = binary_path()
-        self.proc = None
-        self.t0 = None
-        self.seconds = None        # compile time when compiled in this run
-        self.cached = self.exe.is_file()
-
-    def start(self):
-        if self.cached or self.proc is not None:
-            return self
-        self.exe.parent.mkdir(parents=True, exist_ok=True)
-        tmp = self.exe.with_suffix(".tmp")
-        self._tmp = tmp
-        self.log = open(self.exe.parent / "compile.log", "w")
-        self.t0 = time.perf_counter()
-        self.proc = subprocess.Popen(command(tmp), stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True)
-        return self
-
-    def wait(self, timeout=1800) -> Path:
-        if self.cached:
-            return self.exe
-        if self.proc is None:
-            self.start()
-        try:
-            rc = self.proc.wait(timeout=timeout)
-        except BaseException:          # interrupted or too slow: take the compiler down with us
-            import os
-            import signal
-            os.killpg(self.proc.pid, signal.SIGKILL)
-            self.proc.wait()
-            self._tmp.unlink(missing_ok=True)
-            raise
-        finally:
-            self.log.close()
-        if rc != 0:
-            raise RuntimeError(f"Pinocchio comparison failed to compile (see {self.exe.parent / 'compile.log'})")
-        self.seconds = time.perf_counter() - self.t0
-        self._tmp.replace(self.exe)
-        self.cached = True
-        return self.exe
+        super().__init__(binary_path(), command, "Pinocchio comparison")
 
 
 def check(exe: Path, model, model_file: Path, robot, seed: int = 5) -> dict:
