@@ -1,17 +1,223 @@
-/* ca.c -- collision avoidance by configuration control (thesis Chapter 3, THESIS-SPEC §A).
- * Interface and layouts: ca.h. C99, no allocation, no globals. (First step: the interface; the
- * rows, the step and the loop follow.) */
+/* ca.c -- collision avoidance by configuration control (thesis Chapter 3, THESIS-SPEC §A.1-A.7).
+ *
+ * Interface and layouts: ca.h. Python builds the ca_sim (runtime/avoidance.py: the robot's collision
+ * model, Settings, obstacles) and has a readable reference of every step below
+ * (ConfigurationControl.reference_rows / reference_step); tests/test_avoidance.py checks both against
+ * finite differences, numpy's SVD and least squares. One step, top to bottom:
+ *   frames      place_frames: RT_link_frames (velocity level) or RT_link_kinematics (acceleration
+ *               level: velocities and J-dot q-dot of material points), 3.3.1-3.3.2
+ *   primitives  world_shape, bounding: every arm primitive placed in the base frame, obstacles moved
+ *               by obstacle_motion
+ *   pairs       collision_rows: every arm primitive x every obstacle and every self pair; a bounding-
+ *               sphere lower bound first, geo_closest (geometry.c, exact) only where it can matter
+ *   rows        add_row: J_c = -u^T (J^c_a(p_a) - J^c_b(p_b)) (3.3.13-3.3.15), W_c (3.3.16), targets
+ *   solve       ca_vel_step: (3.3.7-3.3.11) + JLA (2.4.4) + W_v (§A.3), Cholesky (rt_chol_solve)
+ *   loop        ca_run: Euler q += dt qdot, one log row per step
+ *
+ * Near-parallel axes (§A.6, Fig 3.5): the thesis inhibits two points (one per end of the cylinder)
+ * because its case analysis lets the critical point jump between the two ends as the axes turn
+ * through parallel. geo_closest's critical points and direction are continuous through parallel
+ * (geometry.c blends the parallel and non-parallel answers over a band of sin nu), so one row per pair
+ * is continuous in q and is what we use: no second row, no jump in A(q) or b(q)
+ * (tests/test_avoidance.py sweeps a link through parallel with a cylinder obstacle).
+ *
+ * C99, no allocation, no globals. Units m, rad, s; every vector in base axes.
+ */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 #include <stdio.h>
 #include <time.h>
 #include "rt_cfg.h"
+#include "rt_api.h"
 #include "ca.h"
 
 #define N RT_N
+#define NF (N + 1)              /* frames of link_frames: 1..n, then the tool */
 #define CA_PI 3.14159265358979323846
+#define CA_FAR 1e300            /* "no pair": the minimum over an empty set */
+#define CA_MIN_CORE 1e-9        /* m: core distance below which the curvature term of the bias is dropped */
 
+/* ca.h's array sizes are literals for cffi; they must be the enum ca_limits (a compile-time check). */
+typedef char ca_sizes_match[(sizeof(((ca_sim *)0)->prim) == CA_MAX_PRIMS * sizeof(ca_prim)
+                             && sizeof(((ca_sim *)0)->obs) == CA_MAX_OBS * sizeof(ca_obstacle)
+                             && sizeof(((ca_sim *)0)->self_a) == CA_MAX_SELF * sizeof(int)
+                             && sizeof(((ca_sim *)0)->gap) == CA_MAX_PAIRS * sizeof(double)
+                             && sizeof(((ca_sim *)0)->gap_obs) == CA_MAX_OBS * sizeof(double)
+                             && sizeof(((ca_obstacle *)0)->kt) == CA_MAX_KNOTS * sizeof(double)
+                             && CL_WIDTH - CL_gap_obs == CA_MAX_OBS
+                             && CA_MAX_PAIRS >= CA_MAX_PRIMS * CA_MAX_OBS + CA_MAX_SELF) ? 1 : -1];
+
+/* Finiteness from the IEEE 754 bit pattern (as rt.c: -ffast-math may fold isfinite() to 1). */
+static int finite_bits(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return (u >> 52 & 0x7ff) != 0x7ff;
+}
+
+/* ------------------------------------------------------------------ 3-vectors */
+static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+static void cross3(const double *a, const double *b, double *c)
+{
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static void frame_point(const double *o, const double *R, const double *r, double *p)   /* p = o + R r */
+{
+    int i;
+    for (i = 0; i < 3; i++) p[i] = o[i] + R[3 * i] * r[0] + R[3 * i + 1] * r[1] + R[3 * i + 2] * r[2];
+}
+
+/* ------------------------------------------------------------------ frames and primitives */
+typedef struct frames {
+    double o[NF * 3], R[NF * 9];            /* origins, rotations (row-major) of frames 1..n, tool */
+    double w[NF * 3], v[NF * 3], wd[NF * 3], a[NF * 3];   /* rates, accelerations at qdd = 0 */
+    int moving;                              /* 1: w, v, wd, a filled */
+} frames;
+
+static void place_frames(const double *q, const double *qd, frames *f)
+{
+    f->moving = qd != NULL;
+    if (qd)
+        RT_link_kinematics(q, qd, f->o, f->R, f->w, f->v, f->wd, f->a);
+    else
+        RT_link_frames(q, f->o, f->R);
+}
+
+/* An arm primitive in the base frame: body 0 is the base, body b >= 1 frame b-1 of link_frames. */
+static void world_shape(const frames *f, const ca_prim *p, geo_shape *g)
+{
+    g->kind = p->kind;
+    g->r = p->r;
+    if (p->body == 0) {
+        memcpy(g->p0, p->p0, sizeof g->p0);
+        memcpy(g->p1, p->p1, sizeof g->p1);
+    } else {
+        frame_point(f->o + 3 * (p->body - 1), f->R + 9 * (p->body - 1), p->p0, g->p0);
+        frame_point(f->o + 3 * (p->body - 1), f->R + 9 * (p->body - 1), p->p1, g->p1);
+    }
+}
+
+/* Bounding sphere (centre c, radius) of a primitive: the axis midpoint and the farthest surface point. */
+static double bounding(const geo_shape *g, double *c)
+{
+    double d[3], h;
+    int i;
+    for (i = 0; i < 3; i++) {
+        c[i] = 0.5 * (g->p0[i] + g->p1[i]);
+        d[i] = 0.5 * (g->p1[i] - g->p0[i]);
+    }
+    h = sqrt(dot3(d, d));
+    return g->kind == GEO_CYLINDER ? sqrt(h * h + g->r * g->r) : h + g->r;
+}
+
+/* Displacement d, velocity v and acceleration acc of an obstacle at t (ca.h): piecewise linear
+ * through the knots (held outside them, acceleration 0 at and between knots) + amp sin(omega t + phase). */
+static void obstacle_motion(const ca_obstacle *ob, double t, double *d, double *v, double *acc)
+{
+    int i, j = 0, m = ob->nknots - 1;
+    for (i = 0; i < 3; i++) d[i] = v[i] = acc[i] = 0.0;
+    if (m == 0 || (m > 0 && t < ob->kt[0]))
+        memcpy(d, ob->kx[0], 3 * sizeof *d);
+    else if (m > 0 && t >= ob->kt[m])
+        memcpy(d, ob->kx[m], 3 * sizeof *d);
+    else if (m > 0) {
+        double h, s;
+        while (j < m - 1 && t >= ob->kt[j + 1]) j++;
+        h = ob->kt[j + 1] - ob->kt[j];
+        s = (t - ob->kt[j]) / h;
+        for (i = 0; i < 3; i++) {
+            d[i] = ob->kx[j][i] + s * (ob->kx[j + 1][i] - ob->kx[j][i]);
+            v[i] = (ob->kx[j + 1][i] - ob->kx[j][i]) / h;
+        }
+    }
+    for (i = 0; i < 3; i++) {
+        double phi = ob->omega * t + ob->phase;
+        d[i] += ob->amp[i] * sin(phi);
+        v[i] += ob->amp[i] * ob->omega * cos(phi);
+        acc[i] -= ob->amp[i] * ob->omega * ob->omega * sin(phi);
+    }
+}
+
+/* ------------------------------------------------------------------ point Jacobians */
+/* z axis and origin of joint k (0-based): modified DH: frame k+1 (link_frames index k); standard DH:
+ * frame k (index k-1; the base {0} for k = 0) -- as rdm/loader.py `_point_jacobian`. */
+static void joint_axis(const ca_sim *c, const frames *f, int k, double *z, double *o)
+{
+    int fi = c->standard_dh ? k - 1 : k, i;
+    for (i = 0; i < 3; i++) {
+        z[i] = fi < 0 ? (i == 2) : f->R[9 * fi + 3 * i + 2];
+        o[i] = fi < 0 ? 0.0 : f->o[3 * fi + i];
+    }
+}
+
+/* u^T J_ij^c(p) of the point p of `body` (3.3.13-3.3.14): entry k is u . (z_k x (p - o_k)) for a
+ * revolute joint, u . z_k for a prismatic one, for the joints that move the body; 0 beyond. */
+static void u_jacobian(const ca_sim *c, const frames *f, int body, const double *p, const double *u,
+                       double *row)
+{
+    int k, moved = body < N ? body : N;     /* the tool (body n+1) moves with every joint */
+    for (k = 0; k < N; k++) {
+        double z[3], o[3], r[3], zr[3];
+        row[k] = 0.0;
+        if (k >= moved) continue;
+        joint_axis(c, f, k, z, o);
+        if (c->prismatic[k]) {
+            row[k] = dot3(u, z);
+            continue;
+        }
+        r[0] = p[0] - o[0], r[1] = p[1] - o[1], r[2] = p[2] - o[2];
+        cross3(z, r, zr);
+        row[k] = dot3(u, zr);
+    }
+}
+
+/* Velocity and J-dot q-dot (acceleration at qdd = 0) of the material point p of `body`:
+ * pdot = v_i + w_i x r, a = a_i + wd_i x r + w_i x (w_i x r), r = p - o_i (frames moving). */
+static void point_motion(const frames *f, int body, const double *p, double *v, double *acc)
+{
+    double r[3], wr[3], wdr[3], wwr[3];
+    const double *w, *wd;
+    int i, fi = body - 1;
+    if (body == 0) {
+        for (i = 0; i < 3; i++) v[i] = acc[i] = 0.0;
+        return;
+    }
+    w = f->w + 3 * fi, wd = f->wd + 3 * fi;
+    for (i = 0; i < 3; i++) r[i] = p[i] - f->o[3 * fi + i];
+    cross3(w, r, wr);
+    cross3(wd, r, wdr);
+    cross3(w, wr, wwr);
+    for (i = 0; i < 3; i++) {
+        v[i] = f->v[3 * fi + i] + wr[i];
+        acc[i] = f->a[3 * fi + i] + wdr[i] + wwr[i];
+    }
+}
+
+/* [J_P; J_O] of the tool frame (6 x n, row-major) from the same frames: J_P column k = z_k x (o_T - o_k)
+ * or z_k, J_O column k = z_k or 0 (revolute / prismatic). */
+static void main_jacobian(const ca_sim *c, const frames *f, double *J)
+{
+    const double *oT = f->o + 3 * N;
+    int k, i;
+    for (k = 0; k < N; k++) {
+        double z[3], o[3], r[3], zr[3];
+        joint_axis(c, f, k, z, o);
+        for (i = 0; i < 3; i++) r[i] = oT[i] - o[i];
+        cross3(z, r, zr);
+        for (i = 0; i < 3; i++) {
+            J[i * N + k] = c->prismatic[k] ? z[i] : zr[i];
+            J[(3 + i) * N + k] = c->prismatic[k] ? 0.0 : z[i];
+        }
+    }
+}
+
+/* ------------------------------------------------------------------ building blocks (also tests) */
 double ca_jla_weight(double lo, double hi, double buf, double w0, double q, double *qlim)
 {
     double d;
@@ -28,37 +234,386 @@ double ca_jla_weight(double lo, double hi, double buf, double w0, double q, doub
     return d < 0.0 ? 0.5 * w0 : 0.25 * w0 * (1.0 + cos(CA_PI * d / buf));
 }
 
+/* Cyclic Jacobi on M = J J^T (6 x 6 symmetric, PSD): rotations zero one off-diagonal pair at a time
+ * until the off-diagonal part is below 1e-32 of the trace squared; sv = sqrt of the eigenvalues. */
 void ca_singular_values(const double *J, double *sv)
 {
-    int i;
-    (void)J;
-    for (i = 0; i < 6; i++) sv[i] = 0.0;
+    double M[36], tr = 0.0;
+    int i, j, k, p, r, sweep;
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++) {
+            double s = 0.0;
+            for (k = 0; k < N; k++) s += J[i * N + k] * J[j * N + k];
+            M[i * 6 + j] = s;
+        }
+    for (i = 0; i < 6; i++) tr += M[i * 6 + i];
+    for (sweep = 0; sweep < 50; sweep++) {
+        double off = 0.0;
+        for (p = 0; p < 6; p++)
+            for (r = p + 1; r < 6; r++) off += M[p * 6 + r] * M[p * 6 + r];
+        if (!(off > 1e-32 * tr * tr)) break;
+        for (p = 0; p < 6; p++)
+            for (r = p + 1; r < 6; r++) {
+                double apr = M[p * 6 + r], theta, t, cs, sn;
+                if (apr == 0.0) continue;
+                theta = (M[r * 6 + r] - M[p * 6 + p]) / (2.0 * apr);
+                t = (theta >= 0.0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
+                cs = 1.0 / sqrt(t * t + 1.0);
+                sn = t * cs;
+                for (k = 0; k < 6; k++) {            /* M P (columns p, r) */
+                    double mp = M[k * 6 + p], mr = M[k * 6 + r];
+                    M[k * 6 + p] = cs * mp - sn * mr;
+                    M[k * 6 + r] = sn * mp + cs * mr;
+                }
+                for (k = 0; k < 6; k++) {            /* P^T (M P) (rows p, r) */
+                    double mp = M[p * 6 + k], mr = M[r * 6 + k];
+                    M[p * 6 + k] = cs * mp - sn * mr;
+                    M[r * 6 + k] = sn * mp + cs * mr;
+                }
+                M[p * 6 + r] = M[r * 6 + p] = 0.0;
+            }
+    }
+    for (i = 0; i < 6; i++) sv[i] = M[i * 6 + i] > 0.0 ? sqrt(M[i * 6 + i]) : 0.0;
+    for (i = 1; i < 6; i++)                          /* descending */
+        for (j = i; j > 0 && sv[j] > sv[j - 1]; j--) {
+            double s = sv[j];
+            sv[j] = sv[j - 1];
+            sv[j - 1] = s;
+        }
 }
 
+/* ------------------------------------------------------------------ pairs and rows */
+/* The placed scene of one instant: arm primitives, obstacles (and their velocity, acceleration) and
+ * bounding spheres. */
+typedef struct scene {
+    geo_shape arm[CA_MAX_PRIMS], obs[CA_MAX_OBS];
+    double arm_c[CA_MAX_PRIMS][3], arm_r[CA_MAX_PRIMS], obs_c[CA_MAX_OBS][3], obs_r[CA_MAX_OBS];
+    double obs_v[CA_MAX_OBS][3], obs_a[CA_MAX_OBS][3];
+} scene;
+
+static void place_scene(const ca_sim *c, const frames *f, double t, scene *s)
+{
+    int i, k;
+    for (i = 0; i < c->nprim; i++) {
+        world_shape(f, &c->prim[i], &s->arm[i]);
+        s->arm_r[i] = bounding(&s->arm[i], s->arm_c[i]);
+    }
+    for (k = 0; k < c->nobs; k++) {
+        const ca_obstacle *ob = &c->obs[k];
+        double d[3];
+        obstacle_motion(ob, t, d, s->obs_v[k], s->obs_a[k]);
+        s->obs[k].kind = ob->kind;
+        s->obs[k].r = ob->r;
+        for (i = 0; i < 3; i++) {
+            s->obs[k].p0[i] = ob->p0[i] + d[i];
+            s->obs[k].p1[i] = ob->p1[i] + d[i];
+        }
+        s->obs_r[k] = bounding(&s->obs[k], s->obs_c[k]);
+    }
+}
+
+/* Pair p in the order of ca.h: arm primitive *ia and obstacle *ib = -1 - k, or arm primitive *ib. */
+static void pair_members(const ca_sim *c, int p, int *ia, int *ib)
+{
+    int no = c->nobs * c->nprim;
+    if (p < no) {
+        *ia = p % c->nprim;
+        *ib = -1 - p / c->nprim;
+    } else {
+        *ia = c->self_a[p - no];
+        *ib = c->self_b[p - no];
+    }
+}
+
+/* Lower bound of pair p's gap from the bounding spheres; *a, *b its shapes. */
+static double pair_bound(const ca_sim *c, const scene *s, int p, const geo_shape **a, const geo_shape **b)
+{
+    int ia, ib, i;
+    const double *cb;
+    double rb, d[3];
+    pair_members(c, p, &ia, &ib);
+    *a = &s->arm[ia];
+    *b = ib < 0 ? &s->obs[-1 - ib] : &s->arm[ib];
+    cb = ib < 0 ? s->obs_c[-1 - ib] : s->arm_c[ib];
+    rb = ib < 0 ? s->obs_r[-1 - ib] : s->arm_r[ib];
+    for (i = 0; i < 3; i++) d[i] = cb[i] - s->arm_c[ia][i];
+    return sqrt(dot3(d, d)) - s->arm_r[ia] - rb;
+}
+
+/* W_c of a row at `gap` with activation margin m: fixed wc, or Colbaugh (3.3.16)
+ * W_c = k (1/g^2 - 1/m^2), g = max(gap, gap_floor), capped at wc_max (0 outside the margin).
+ * [Q-15] The thesis' d_c - R_O is the distance from the critical point on the link to the obstacle
+ * surface; our critical points lie on both surfaces (geo_closest), so d_c - R_O is the gap itself and
+ * the thesis' SOI - R_O is the margin m = soi - r: W_c = 0 where the row activates, -> cap at contact. */
+static double row_weight(const ca_sim *c, double gap, double m)
+{
+    double g, w;
+    if (c->wc_mode == CA_WC_FIXED) return c->wc;
+    g = gap > c->gap_floor ? gap : c->gap_floor;
+    w = c->colbaugh_k * (1.0 / (g * g) - 1.0 / (m * m));
+    return w > c->wc_max ? c->wc_max : (w > 0.0 ? w : 0.0);
+}
+
+/* Row r of pair p (§A.4, §A.7): J_c = -u^T (J^c_a(p_a) - J^c_b(p_b)) with u the unit critical direction
+ * a -> b (J^c_b = 0 for an obstacle), so that d(gap)/dt = J_c qdot + u^T pdot_k.
+ * Level 0: J_c qdot ~ Zdot_r = -u^T pdot_k + repulsion (m - gap): no approach (repulsion 0, the thesis'
+ * "inhibit motion towards"), or a push back to the margin m.
+ * Level 1: J_c qdd ~ -kv_ca (gapdot - repulsion (m - gap)) - bias, with the bias of §A.7 for the
+ * distance between the two material "core" points c_a = p_a - r_a u, c_b = p_b + r_b u (the centres of
+ * the critical balls; D = gap + r_a + r_b apart, direction u):
+ *   gap'' = J_c qdd + u^T (a_b - a_a) + (|v_rel|^2 - gapdot^2) / D,  v_rel = v_b - v_a,  a_x = J-dot q-dot
+ *   (the obstacle's acceleration for b an obstacle).
+ * This is the exact second derivative for sphere-sphere pairs and for end-point features; where a
+ * critical point slides along an axis it omits the (non-positive) sliding term. */
+static void add_row(const ca_sim *c, const frames *f, const scene *s, int p, const geo_result *g, double m,
+                    int level, double *J, double *w, double *target)
+{
+    double ua[N], ub[N], zr, vo[3] = {0.0, 0.0, 0.0};
+    int ia, ib, k;
+    pair_members(c, p, &ia, &ib);
+    u_jacobian(c, f, c->prim[ia].body, g->pa, g->u, ua);
+    if (ib >= 0)
+        u_jacobian(c, f, c->prim[ib].body, g->pb, g->u, ub);
+    else {
+        for (k = 0; k < N; k++) ub[k] = 0.0;
+        memcpy(vo, s->obs_v[-1 - ib], sizeof vo);
+    }
+    for (k = 0; k < N; k++) J[k] = -(ua[k] - ub[k]);
+    *w = row_weight(c, g->distance, m);
+    zr = -dot3(g->u, vo) + c->repulsion * (m - g->distance);
+    if (level == 0) {
+        *target = zr;
+        return;
+    } else {
+        double ca[3], cb[3], va[3], aa[3], vb[3], ab[3], vr[3], ar[3], D, gd, bias;
+        const geo_shape *sb = ib < 0 ? &s->obs[-1 - ib] : &s->arm[ib];
+        for (k = 0; k < 3; k++) {
+            ca[k] = g->pa[k] - s->arm[ia].r * g->u[k];
+            cb[k] = g->pb[k] + sb->r * g->u[k];
+        }
+        point_motion(f, c->prim[ia].body, ca, va, aa);
+        if (ib >= 0)
+            point_motion(f, c->prim[ib].body, cb, vb, ab);
+        else {
+            memcpy(vb, vo, sizeof vb);
+            memcpy(ab, s->obs_a[-1 - ib], sizeof ab);
+        }
+        for (k = 0; k < 3; k++) {
+            vr[k] = vb[k] - va[k];
+            ar[k] = ab[k] - aa[k];
+        }
+        D = g->distance + s->arm[ia].r + sb->r;
+        gd = dot3(g->u, vr);
+        bias = dot3(g->u, ar) + (D > CA_MIN_CORE ? (dot3(vr, vr) - gd * gd) / D : 0.0);
+        *target = -c->kv_ca * (gd - (zr + dot3(g->u, vo))) - bias;
+    }
+}
+
+/* Every pair at one instant: the active rows (obstacle pairs while gap < soi - r, self pairs while
+ * gap < self_margin, when their kind of row is enabled), and the records of ca.h (gaps, minima,
+ * counts). A pair is evaluated exactly (geo_closest) only if its bounding-sphere lower bound is inside
+ * its margin, or below the running minimum of its group (an obstacle, or the self pairs), so the
+ * minima are exact; the others keep the lower bound in gap[]. Returns the number of rows or -1. */
+static int collision_rows(ca_sim *c, const frames *f, double t, int level, double *J, double *w,
+                          double *target)
+{
+    scene s;
+    char exact[CA_MAX_PAIRS];
+    int np = c->nobs * c->nprim + c->nself, nr = 0, p, gi;
+    place_scene(c, f, t, &s);
+    c->npairs = np;
+    for (p = 0; p < np; p++) {
+        const geo_shape *a, *b;
+        int ia, ib, on;
+        double m;
+        pair_members(c, p, &ia, &ib);
+        m = ib < 0 ? c->obs[-1 - ib].soi - c->obs[-1 - ib].r : c->self_margin;
+        on = ib < 0 ? c->avoid_obstacles : c->self_collision;
+        c->gap[p] = pair_bound(c, &s, p, &a, &b);
+        exact[p] = c->gap[p] < m;
+        if (exact[p]) {
+            geo_result g;
+            geo_closest(a, b, &g);
+            c->gap[p] = g.distance;
+            if (on && g.distance < m) {
+                if (nr == CA_MAX_ROWS) {
+                    snprintf(c->msg, sizeof c->msg, "more than %d active collision rows at t = %g s",
+                             CA_MAX_ROWS, t);
+                    return -1;
+                }
+                add_row(c, f, &s, p, &g, m, level, J + nr * N, w + nr, target + nr);
+                nr++;
+            }
+        }
+    }
+    /* exact minima: per group (obstacle k: pairs k nprim .. (k+1) nprim - 1; self: the rest) */
+    c->gap_min = CA_FAR, c->pair_min = -1, c->n_overlap = 0;
+    for (gi = 0; gi <= c->nobs; gi++) {
+        int lo = gi < c->nobs ? gi * c->nprim : c->nobs * c->nprim, hi = gi < c->nobs ? lo + c->nprim : np;
+        double gmin = CA_FAR;
+        int pmin = -1;
+        for (p = lo; p < hi; p++)
+            if (exact[p] && c->gap[p] < gmin) gmin = c->gap[p], pmin = p;
+        for (p = lo; p < hi; p++)
+            if (!exact[p] && c->gap[p] < gmin) {
+                const geo_shape *a, *b;
+                geo_result g;
+                pair_bound(c, &s, p, &a, &b);
+                geo_closest(a, b, &g);
+                c->gap[p] = g.distance;
+                exact[p] = 1;
+                if (g.distance < gmin) gmin = g.distance, pmin = p;
+            }
+        if (gi < c->nobs) c->gap_obs[gi] = gmin;
+        else c->gap_self = gmin;
+        if (gmin < c->gap_min) c->gap_min = gmin, c->pair_min = pmin;
+    }
+    for (gi = c->nobs; gi < CA_MAX_OBS; gi++) c->gap_obs[gi] = CA_FAR;
+    for (p = 0; p < np; p++) c->n_overlap += exact[p] && c->gap[p] < 0.0;
+    c->n_active = nr;
+    return nr;
+}
+
+/* ------------------------------------------------------------------ the interface of ca.h */
+/* level 0: velocity targets (qd unused, may be NULL); level 1: acceleration targets (qd needed). */
 int ca_rows(ca_sim *c, double t, const double *q, const double *qd, int level, double *Jrows, double *w,
             double *target)
 {
-    (void)t; (void)q; (void)qd; (void)level; (void)Jrows; (void)w; (void)target;
-    snprintf(c->msg, sizeof c->msg, "ca_rows: not built yet");
-    return -1;
+    frames f;
+    if (level != 0 && (level != 1 || !qd)) {
+        snprintf(c->msg, sizeof c->msg, "ca_rows: level must be 0, or 1 with qd");
+        return -1;
+    }
+    place_frames(q, level ? qd : NULL, &f);
+    return collision_rows(c, &f, t, level, Jrows, w, target);
 }
 
+/* One velocity-level configuration-control step (3.3.7-3.3.11):
+ *   A = J_P^T W_P J_P + J_O^T W_O J_O + sum_r J_c,r^T W_c,r J_c,r + W_v + W_JLA,
+ *   b = J_P^T W_P (Pdot^d + K_pp (P^d - P)) + J_O^T W_O (w^d + K_po e_O) + sum_r J_c,r^T W_c,r Zdot_r
+ *       + W_JLA jl_kc (q_m - q),
+ * e_O = 1/2 sum_k r_k x r_k^d (columns of R and R^d); W_v = wv I, or (wv_c / sigma_min) I capped at
+ * wv_max (§A.3) with sigma_min of [J_P; J_O]; W_JLA = the (2.4.4) weights, Zdot_r,i = jl_kc (q_m,i - q_i)
+ * (§A.4 [R]); qdot = A^-1 b by Cholesky. */
 int ca_vel_step(ca_sim *c, double t, const double *q, const double *traj_row, double *qdot)
 {
-    (void)t; (void)q; (void)traj_row; (void)qdot;
-    snprintf(c->msg, sizeof c->msg, "ca_vel_step: not built yet");
-    return -1;
+    frames f;
+    double J[6 * N], sv[6], A[N * N], Jr[CA_MAX_ROWS * N], wr[CA_MAX_ROWS], zr[CA_MAX_ROWS];
+    double xr[6], wt[6];
+    const double *P, *R = NULL, *Rd = traj_row + CT_R;
+    int i, j, k, nr;
+    place_frames(q, NULL, &f);
+    P = f.o + 3 * N, R = f.R + 9 * N;
+    main_jacobian(c, &f, J);
+    ca_singular_values(J, sv);
+    c->sigma_min = sv[5];
+    c->cond = sv[5] > 0.0 ? sv[0] / sv[5] : CA_FAR;
+    c->wv_now = c->wv;
+    if (c->wv_mode == CA_WV_TIME_VARYING)
+        c->wv_now = sv[5] > 0.0 && c->wv_c / sv[5] < c->wv_max ? c->wv_c / sv[5] : c->wv_max;
+    nr = collision_rows(c, &f, t, 0, Jr, wr, zr);
+    if (nr < 0) return -1;
+    for (i = 0; i < 3; i++) {
+        double e[3];
+        c->P[i] = P[i];
+        c->ep[i] = traj_row[CT_P + i] - P[i];
+        c->eo[i] = 0.0;
+        for (k = 0; k < 3; k++) {                    /* r_k x r_k^d, columns k */
+            double rk[3] = {R[k], R[3 + k], R[6 + k]}, rdk[3] = {Rd[k], Rd[3 + k], Rd[6 + k]};
+            cross3(rk, rdk, e);
+            c->eo[i] += 0.5 * e[i];
+        }
+    }
+    for (i = 0; i < 3; i++) {
+        xr[i] = traj_row[CT_V + i] + c->kpp * c->ep[i];           /* Pdot_r (3.3.10) */
+        xr[3 + i] = traj_row[CT_W + i] + c->kpo * c->eo[i];       /* Omega_r (3.3.11) */
+        wt[i] = c->wp[i], wt[3 + i] = c->wo[i];
+    }
+    for (i = 0; i < N; i++) {
+        qdot[i] = 0.0;
+        for (j = 0; j < N; j++) A[i * N + j] = 0.0;
+    }
+    for (k = 0; k < 6; k++)
+        for (i = 0; i < N; i++) {
+            double wji = wt[k] * J[k * N + i];
+            qdot[i] += wji * xr[k];
+            for (j = 0; j < N; j++) A[i * N + j] += wji * J[k * N + j];
+        }
+    for (k = 0; k < nr; k++)
+        for (i = 0; i < N; i++) {
+            double wji = wr[k] * Jr[k * N + i];
+            qdot[i] += wji * zr[k];
+            for (j = 0; j < N; j++) A[i * N + j] += wji * Jr[k * N + j];
+        }
+    for (i = 0; i < N; i++) {
+        A[i * N + i] += c->wv_now;
+        if (c->jla) {
+            double qm, wj = ca_jla_weight(c->jl_lo[i], c->jl_hi[i], c->jl_buf, c->jl_w0, q[i], &qm);
+            A[i * N + i] += wj;
+            qdot[i] += wj * c->jl_kc * (qm - q[i]);
+        }
+    }
+    if (rt_chol_solve(A, N, qdot) != 0) {
+        snprintf(c->msg, sizeof c->msg, "the configuration-control matrix is not positive definite at t = %g s", t);
+        return -1;
+    }
+    return 0;
 }
 
 long ca_run(ca_sim *c, const double *q0, const double *traj, long nk, double dt, double *log)
 {
-    (void)q0; (void)traj; (void)nk; (void)dt; (void)log;
-    snprintf(c->msg, sizeof c->msg, "ca_run: not built yet");
-    return 0;
+    double q[N], qd[N];
+    long k;
+    int i;
+    memcpy(q, q0, sizeof q);
+    c->dt = dt;
+    c->fault = 0;
+    c->msg[0] = '\0';
+    for (k = 0; k < nk; k++) {
+        const double *tr = traj + k * CT_WIDTH;
+        double *row = log + k * CL_WIDTH, t = (double)k * dt;
+        if (ca_vel_step(c, t, q, tr, qd) != 0) {
+            c->fault = 1;
+            return k;
+        }
+        for (i = 0; i < N; i++)
+            if (!finite_bits(qd[i])) {
+                c->fault = 1;
+                snprintf(c->msg, sizeof c->msg, "qdot[%d] is not finite at t = %g s", i, t);
+                return k;
+            }
+        row[CL_t] = t;
+        row[CL_gap_min] = c->gap_min;
+        row[CL_pair_min] = c->pair_min;
+        row[CL_gap_self] = c->gap_self;
+        row[CL_n_active] = c->n_active;
+        row[CL_n_overlap] = c->n_overlap;
+        row[CL_cond] = c->cond;
+        row[CL_sigma_min] = c->sigma_min;
+        row[CL_wv] = c->wv_now;
+        memcpy(row + CL_q, q, sizeof q);
+        memcpy(row + CL_qd, qd, sizeof qd);
+        memcpy(row + CL_P, c->P, sizeof c->P);
+        memcpy(row + CL_Pd, tr + CT_P, 3 * sizeof *tr);
+        memcpy(row + CL_ep, c->ep, sizeof c->ep);
+        memcpy(row + CL_eo, c->eo, sizeof c->eo);
+        memcpy(row + CL_gap_obs, c->gap_obs, sizeof c->gap_obs);
+        for (i = 0; i < N; i++) q[i] += dt * qd[i];
+    }
+    return nk;
 }
 
 double ca_time_step(ca_sim *c, const double *qs, const double *traj, long n, double *us)
 {
-    (void)c; (void)qs; (void)traj; (void)n; (void)us;
-    return 0.0;
+    struct timespec a, b;
+    double qd[N], tot = 0.0;
+    long i;
+    for (i = 0; i < n; i++) {
+        clock_gettime(CLOCK_MONOTONIC, &a);
+        ca_vel_step(c, (double)i * c->dt, qs + i * N, traj + i * CT_WIDTH, qd);
+        clock_gettime(CLOCK_MONOTONIC, &b);
+        us[i] = (double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3;
+        tot += us[i];
+    }
+    return tot;
 }

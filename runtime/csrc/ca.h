@@ -105,7 +105,8 @@ typedef struct ca_sim {
     int wc_mode;
     double wc, colbaugh_k, wc_max, gap_floor, repulsion;
     double kv_ca;               /* acceleration level (ca_rows level 1): gain on the approach-rate error */
-    int self_collision;
+    int avoid_obstacles;        /* 1: obstacle rows (SOCA/MOCA); 0: obstacle gaps only measured */
+    int self_collision;         /* 1: self-collision rows (SCA); 0: self gaps only measured */
     double self_margin;         /* self pairs are active while gap < self_margin */
     double dt;                  /* step of ca_run; ca_time_step evaluates step k at t = k dt */
     /* ---- outputs of the last ca_rows / ca_vel_step ---- */
