@@ -62,6 +62,11 @@ MAX_PLANT_RATE_HZ = 1e6
 MAX_LOG_ROWS = 500_000              # controller instants per run, one log row each (280 MB for 7 joints)
 MAX_PLANT_STEPS = 20_000_000        # RK4 steps per run: about a minute of computing
 MAX_SUBSTEPS_PER_PERIOD = LIMITS["RT_MAX_SUBSTEPS"]   # RK4 steps between two controller instants (rt.c's)
+# the plant and sensor sections' defaults (the file's keys, stribeck_velocity as v_s)
+PLANT_DEFAULTS = {"model": "dynamic", "rate_hz": 1000.0, "friction": True, "actuators": True, "encoders": True,
+                  "v_eps": 1e-4, "v_s": 0.01}
+SENSOR_DEFAULTS = {"filter": "7.81", "noise_n": 0.0, "noise_nm": 0.0, "adc": True, "overload_fault": True,
+                   "nan_at_s": math.inf}
 
 
 @dataclass
@@ -196,21 +201,23 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
         external = ExternalForce(start, end, np.array(ef.vector("force", 3)))
     # plant
     pl = top.sub("plant", {"model", "rate_hz", "friction", "actuators", "encoders", "v_eps", "stribeck_velocity"})
-    plant = {"model": pl.string("model", "dynamic", ("dynamic", "kinematic")),
-             "rate_hz": pl.number("rate_hz", 1000.0, minimum=1000.0),
-             "friction": pl.boolean("friction", True), "actuators": pl.boolean("actuators", True),
-             "encoders": pl.boolean("encoders", True), "v_eps": pl.number("v_eps", 1e-4, positive=True),
-             "v_s": pl.number("stribeck_velocity", 0.01, positive=True)}
+    d = PLANT_DEFAULTS
+    plant = {"model": pl.string("model", d["model"], ("dynamic", "kinematic")),
+             "rate_hz": pl.number("rate_hz", d["rate_hz"], minimum=1000.0),
+             "friction": pl.boolean("friction", d["friction"]), "actuators": pl.boolean("actuators", d["actuators"]),
+             "encoders": pl.boolean("encoders", d["encoders"]), "v_eps": pl.number("v_eps", d["v_eps"], positive=True),
+             "v_s": pl.number("stribeck_velocity", d["v_s"], positive=True)}
     # sensor
     se = top.sub("sensor", {"filter", "noise_n", "noise_nm", "adc", "overload_fault", "nan_at_s"})
-    filt = se.obj.get("filter", "7.81")
+    d = SENSOR_DEFAULTS
+    filt = se.obj.get("filter", d["filter"])
     filt = str(filt) if not isinstance(filt, bool) else filt
     if filt not in jr3.FILTERS:
         se.fail("filter", f"must be one of {', '.join(jr3.FILTERS)} (JR3 cascade, Hz), got {filt!r}")
-    sensor = {"filter": filt, "noise_n": se.number("noise_n", 0.0, minimum=0.0),
-              "noise_nm": se.number("noise_nm", 0.0, minimum=0.0), "adc": se.boolean("adc", True),
-              "overload_fault": se.boolean("overload_fault", True),
-              "nan_at_s": se.number("nan_at_s", math.inf, minimum=0.0)}
+    sensor = {"filter": filt, "noise_n": se.number("noise_n", d["noise_n"], minimum=0.0),
+              "noise_nm": se.number("noise_nm", d["noise_nm"], minimum=0.0), "adc": se.boolean("adc", d["adc"]),
+              "overload_fault": se.boolean("overload_fault", d["overload_fault"]),
+              "nan_at_s": se.number("nan_at_s", d["nan_at_s"], minimum=0.0)}
     # controller
     co = top.sub("controller", {"mode", "rate_hz", "jitter_s", "kp", "kv", "lambda", "wp", "wo", "wv",
                                 "friction_compensation", "jla", "dt_max_s"})

@@ -64,6 +64,73 @@ def sample_times(cfg: RunConfig) -> np.ndarray:
     return t[t <= cfg.duration + 1e-12]
 
 
+def set_plant(s, model, pc: dict):
+    """The plant fields of the rt_sim `s` from a plant section (config.py's `plant`, SI): the rigid arm
+    or the double integrators, RK4 rate, Table B-5 friction, actuators (Tables B-5/B-6), encoders and
+    the joint hard limits."""
+    dynamic = pc["model"] == "dynamic"
+    s.kinematic = int(not dynamic)
+    s.h_max = 1.0 / pc["rate_hz"]
+    coul, brk, visc = drives.friction_params(model)
+    s.friction = int(pc["friction"] and dynamic)
+    s.f_coul, s.f_brk, s.f_visc, s.v_eps, s.v_s = list(coul), list(brk), list(visc), pc["v_eps"], pc["v_s"]
+    kt, imax = drives.actuator_params(model)
+    s.actuators = int(pc["actuators"] and dynamic and np.all(kt > 0))
+    s.kt = list(np.where(kt > 0, kt, 1.0))
+    s.imax = list(imax)
+    it = model.interface
+    s.amp_gain, s.dac_vmax, s.dac_bits = it.amplifier_gain, it.dac_max_voltage, int(it.dac_bits)
+    s.encoders = int(pc["encoders"] and dynamic)
+    s.cpr = list(drives.encoder_counts_per_rad(model))
+    s.q_lo, s.q_hi = list(model.lower), list(model.upper)
+
+
+def set_sensor(s, model, sen: dict, seed: int):
+    """The JR3 fields of `s` from a sensor section (config.py's `sensor`): filter stage, ranges, noise,
+    ADC bits (none without finite ranges), fault injection; the noise generator seeded by `seed`."""
+    rng = jr3.ranges(model)
+    s.fs_stage = jr3.stage(sen["filter"])
+    s.fs_rate = jr3.RATE_HZ
+    s.fs_alpha = jr3.alphas()
+    s.fs_range = list(rng)
+    s.fs_noise = [sen["noise_n"]] * 3 + [sen["noise_nm"]] * 3
+    s.fs_nan_at = sen["nan_at_s"]
+    s.fs_bits = int(model.force_sensor.adc_bits) if sen["adc"] and np.all(np.isfinite(rng)) else 0
+    s.fs_overload_fault = int(sen["overload_fault"])
+    s.rng = (seed * 0x9E3779B97F4A7C15 + 0x632BE59BD9B4E019) % 2 ** 64 or 1
+
+
+def start(lib, ffi, s, q0, qd0, T: float):
+    """rt_reset at t = 0 and the finite-difference history as if the arm had moved at qd0 during the
+    previous controller period T."""
+    q0, qd0 = np.ascontiguousarray(q0, float), np.ascontiguousarray(qd0, float)
+    lib.rt_reset(s, 0.0, double_ptr(ffi, q0), double_ptr(ffi, qd0))
+    prev = np.ascontiguousarray(q0 - qd0 * T)
+    qm = np.zeros(len(q0))
+    lib.rt_encode(s, double_ptr(ffi, prev), double_ptr(ffi, qm))
+    s.qm_prev = list(qm)
+    s.qdm_prev = list(qd0)
+    s.tm_prev = -T
+
+
+def run_log(core, s, tk, cols: dict, width: int) -> tuple[dict, int, float]:
+    """rt_run over the controller instants tk: ({column: array}, rows written, wall time of rt_run [s])."""
+    tk = np.ascontiguousarray(tk, float)
+    log = np.zeros((len(tk), width))
+    t0 = time.perf_counter()
+    nrows = core.lib.rt_run(s, double_ptr(core.ffi, tk), len(tk), double_ptr(core.ffi, log))
+    wall = time.perf_counter() - t0
+    log = log[:nrows]
+    return {k: log[:, v] for k, v in cols.items()}, nrows, wall
+
+
+def fault_text(ffi, s) -> str | None:
+    """The run's first fault as one line, None without one."""
+    if not s.fault:
+        return None
+    return f"t = {s.fault_t:.4f} s: {ffi.string(s.msg).decode()}; run stopped, arm braked"
+
+
 class Simulation:
     """One run: `Simulation(robot, cfg).run()` -> Result; `cflags` as in core.load_core."""
 
@@ -82,8 +149,7 @@ class Simulation:
         C = self.C = make_cframe(robot, cfg)
         pc, ctrl, sen = cfg.plant, cfg.controller, cfg.sensor
         # --- measured initial pose -> task plan (the first segment starts there, A.2.2.1)
-        s.encoders = int(pc["encoders"] and pc["model"] == "dynamic")
-        s.cpr = list(drives.encoder_counts_per_rad(model))
+        set_plant(s, model, pc)
         p0, R0 = robot.forward_kinematics(self.encode(cfg.q0))
         self.plan = trajectory.plan(cfg.task, C.position(p0), C.rotation(R0))
         self.table = np.ascontiguousarray(self.plan.table)
@@ -96,7 +162,7 @@ class Simulation:
         s.kp, s.kv = list(ctrl["kp"]), list(ctrl["kv"])
         s.lam = ctrl["lambda"]
         s.wp, s.wo, s.wv = list(ctrl["wp"]), list(ctrl["wo"]), list(ctrl["wv"])
-        coul, brk, visc = drives.friction_params(model)
+        coul, _, visc = drives.friction_params(model)
         s.friccomp = int(ctrl["friction_compensation"])
         s.fc_coul, s.fc_visc, s.fc_vdead = list(coul), list(visc), FRICTION_COMPENSATION_DEAD_BAND
         jl = ctrl["jla"]
@@ -105,18 +171,6 @@ class Simulation:
         s.jl_lo, s.jl_hi = list(lo + jl["margin"]), list(hi - jl["margin"])     # an infinite limit stays one
         s.jl_buf, s.jl_w0, s.jl_kp, s.jl_kv = jl["buffer"], jl["w0"], jl["kp"], jl["kv"]
         s.dt_max = ctrl["dt_max_s"]
-        # --- plant
-        s.kinematic = int(pc["model"] == "kinematic")
-        s.h_max = 1.0 / pc["rate_hz"]
-        s.friction = int(pc["friction"] and pc["model"] == "dynamic")
-        s.f_coul, s.f_brk, s.f_visc, s.v_eps, s.v_s = list(coul), list(brk), list(visc), pc["v_eps"], pc["v_s"]
-        kt, imax = drives.actuator_params(model)
-        s.actuators = int(pc["actuators"] and pc["model"] == "dynamic" and np.all(kt > 0))
-        s.kt = list(np.where(kt > 0, kt, 1.0))
-        s.imax = list(imax)
-        it = model.interface
-        s.amp_gain, s.dac_vmax, s.dac_bits = it.amplifier_gain, it.dac_max_voltage, int(it.dac_bits)
-        s.q_lo, s.q_hi = list(lo), list(hi)
         if cfg.surface is not None:
             sf = cfg.surface
             pt, nn = (C.point_to_base(sf.point), C.to_base(sf.normal)) if cfg.surface_frame == "C" else (sf.point, sf.normal)
@@ -125,28 +179,10 @@ class Simulation:
             s.s_k, s.s_c, s.s_mu, s.s_vreg = sf.stiffness, sf.damping, sf.friction, sf.v_reg
         s.x_t0, s.x_t1 = (cfg.external.start, cfg.external.end) if cfg.external else (math.inf, math.inf)
         s.x_f = list(C.to_base(cfg.external.force_c)) if cfg.external else [0.0] * 3
-        # --- sensor
-        rng = jr3.ranges(model)
-        bits = int(model.force_sensor.adc_bits) if sen["adc"] and np.all(np.isfinite(rng)) else 0
-        s.fs_stage = jr3.stage(sen["filter"])
-        s.fs_rate = jr3.RATE_HZ
-        s.fs_alpha = jr3.alphas()
-        s.fs_range = list(rng)
-        s.fs_noise = [sen["noise_n"]] * 3 + [sen["noise_nm"]] * 3
-        s.fs_nan_at = sen["nan_at_s"]
-        s.fs_bits = bits
-        s.fs_overload_fault = int(sen["overload_fault"])
-        s.rng = (cfg.seed * 0x9E3779B97F4A7C15 + 0x632BE59BD9B4E019) % 2 ** 64 or 1
+        set_sensor(s, model, sen, cfg.seed)
         # --- initial state
-        lib.rt_reset(s, 0.0, ffi.cast("double *", ffi.from_buffer(np.ascontiguousarray(cfg.q0, float))),
-                     ffi.cast("double *", ffi.from_buffer(np.ascontiguousarray(cfg.qd0, float))))
         self.tk = sample_times(cfg)
-        T = self.tk[1] - self.tk[0] if len(self.tk) > 1 else 1.0 / ctrl["rate_hz"]
-        # finite-difference history as if the arm had moved at qd0 during the previous period
-        prev = cfg.q0 - cfg.qd0 * T
-        s.qm_prev = list(self.encode(prev))
-        s.qdm_prev = list(cfg.qd0)
-        s.tm_prev = -T
+        start(lib, ffi, s, cfg.q0, cfg.qd0, self.tk[1] - self.tk[0] if len(self.tk) > 1 else 1.0 / ctrl["rate_hz"])
 
     def ptr(self, a):
         return double_ptr(self.core.ffi, a)
@@ -158,16 +194,6 @@ class Simulation:
         return qm
 
     def run(self) -> Result:
-        lib, ffi = self.core.lib, self.core.ffi
-        tk = np.ascontiguousarray(self.tk)
-        log = np.zeros((len(tk), self.width))
-        t0 = time.perf_counter()
-        nrows = lib.rt_run(self.s, self.ptr(tk), len(tk), self.ptr(log))
-        wall = time.perf_counter() - t0
-        log = log[:nrows]
-        out = {k: log[:, v] for k, v in self.cols.items()}
-        fault = None
-        if self.s.fault:
-            fault = f"t = {self.s.fault_t:.4f} s: {ffi.string(self.s.msg).decode()}; run stopped, arm braked"
-        return Result(self.cfg.name, out, self.plan, self.C, wall, float(log[-1, 0]) if nrows else 0.0, fault,
-                      self.cfg, int(self.s.c_steps), int(self.s.c_dt_clamped))
+        out, nrows, wall = run_log(self.core, self.s, self.tk, self.cols, self.width)
+        return Result(self.cfg.name, out, self.plan, self.C, wall, float(out["t"][-1]) if nrows else 0.0,
+                      fault_text(self.core.ffi, self.s), self.cfg, int(self.s.c_steps), int(self.s.c_dt_clamped))

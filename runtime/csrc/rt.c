@@ -7,6 +7,7 @@
  *   TG            rt_tg_eval                          (5.2.1, A.2.2.1, Appendix C)
  *   AHIC + ERC    ahic_modified, ahic_original        (5.2.2-5.2.3, Table 5-2, Figures 5.1/5.22)
  *   RR + JLA      rr_solve, rt_jla_weight, rt_chol_solve  (5.2.4-5.2.7, 5.4.3, 2.4.4)
+ *   joint PID     joint_pid, joint_reference              (Sec. 3.4, Appendix D; mode 2)
  *   ID            inverse_dynamics                    (5.2.13-5.2.15)
  *   plant         rt_plant_accel, rk4_step, rt_contact_wrench, rt_actuate, rt_encode (5.4.1, Tables B-5/B-6)
  *   JR3 sensor    sensor_advance, sensor_read         (6.3.3, Table B-6)
@@ -249,6 +250,7 @@ void rt_reset(rt_sim *s, double t0, const double *q0, const double *qd0)
         s->qdd_cmd[i] = 0.0;
         s->stuck[i] = 0;
         s->dir[i] = 0.0;
+        s->pid_int[i] = 0.0;
     }
     s->c_init = 0;
     s->c_steps = 0;
@@ -453,9 +455,62 @@ static void inverse_dynamics(const rt_sim *s, const double *qm, const double *qd
                       + s->fc_visc[i] * qdm[i];
 }
 
+/* The joint reference at t (mode 2): linear interpolation between the rows of the table (enum
+ * rt_jref_layout, times increasing); before the first and after the last row its angles hold, at rest. */
+static void joint_reference(const rt_sim *s, double t, double *q, double *qd)
+{
+    const double *a = s->jref, *b;
+    int lo = 0, hi = s->njref - 1, i;
+    double u;
+    if (t <= a[JR_t] || t >= a[hi * JR_WIDTH + JR_t]) {
+        if (t > a[JR_t]) a += hi * JR_WIDTH;
+        for (i = 0; i < N; i++) {
+            q[i] = a[JR_q + i];
+            qd[i] = 0.0;
+        }
+        return;
+    }
+    while (hi - lo > 1) {                 /* a[lo].t <= t < a[hi].t */
+        int mid = (lo + hi) / 2;
+        if (a[mid * JR_WIDTH + JR_t] <= t) lo = mid;
+        else hi = mid;
+    }
+    b = a + hi * JR_WIDTH;
+    a += lo * JR_WIDTH;
+    u = (t - a[JR_t]) / (b[JR_t] - a[JR_t]);
+    for (i = 0; i < N; i++) {
+        q[i] = a[JR_q + i] + u * (b[JR_q + i] - a[JR_q + i]);
+        qd[i] = a[JR_qd + i] + u * (b[JR_qd + i] - a[JR_qd + i]);
+    }
+}
+
+/* Independent joint PID (mode 2), the controller of the collision-avoidance experiments (Sec. 3.4,
+ * Appendix D: node 2 of the DSP board at 200 Hz, encoder angles, joint rates by numerical
+ * differentiation). It has no model of the arm: no gravity, inertia or friction compensation.
+ *   tau_i = Kp_i e_i + Ki_i I_i + Kd_i (v qd_ref,i - qdm_i),   e = q_ref - qm,   I_i += dt e_i,
+ * v = pid_vref (0: the rate only damps, "the PID controller only uses the rate information ... to
+ * provide damping", 3.4.4); anti-windup: I_i is clamped so that |Ki_i I_i| <= pid_imax_i. */
+static void joint_pid(rt_sim *s, double t, double dt, const double *qm, const double *qdm, double *tau)
+{
+    double qd_ref[N];
+    int i;
+    joint_reference(s, t, s->c_qref, qd_ref);
+    for (i = 0; i < N; i++) {
+        double e = s->c_qref[i] - qm[i];
+        s->pid_int[i] += dt * e;
+        if (s->pid_ki[i] > 0.0) {
+            double lim = s->pid_imax[i] / s->pid_ki[i];
+            if (s->pid_int[i] > lim) s->pid_int[i] = lim;
+            if (s->pid_int[i] < -lim) s->pid_int[i] = -lim;
+        }
+        tau[i] = s->pid_kp[i] * e + s->pid_ki[i] * s->pid_int[i] + s->pid_kd[i] * (s->pid_vref * qd_ref[i] - qdm[i]);
+    }
+}
+
 /* One control period. t: time [s]; dt: measured period since the previous call (E.2.1; <= 0 or
  * non-finite is treated as 0, i.e. the integrators hold); qm, qdm: measured joint angles and rates;
  * wt: measured wrench [f; n] exerted by the robot on the environment, tool axes {T}.
+ * Modes 0/1: the AHIC; mode 2: the joint PID (its desired pose logged is that of q_ref).
  * Writes the torque command and returns 0, or -1 if the RR matrix is not positive definite. */
 int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double *qdm, const double *wt, double *tau)
 {
@@ -464,7 +519,6 @@ int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double 
     double Ar[3], Or[3], qdd[N];
     dt = measured_period(s, dt);
     measured_task_state(s, qm, qdm, wt, &x);
-    tg_desired(s, t, &d);
     if (!s->c_init) {            /* the target trajectory starts at the measured pose, at rest */
         memcpy(s->Pt, x.P, sizeof s->Pt);
         memcpy(s->Vt, x.V, sizeof s->Vt);
@@ -475,20 +529,34 @@ int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double 
         s->c_init = 1;
         dt = 0.0;
     }
-    if (s->mode == 1)
-        ahic_modified(s, dt, &x, &d, Ar, Or);
-    else
-        ahic_original(s, &x, &d, Ar, Or);
-    if (rr_solve(s, &x, d.seg, qm, qdm, Ar, Or, qdd) != 0) return -1;
-    inverse_dynamics(s, qm, qdm, qdd, x.fb, tau);
+    if (s->mode == 2) {
+        double p[3], R[9], J[6 * N], a[6], zero[N] = {0}, tmp[3];
+        int i;
+        joint_pid(s, t, dt, qm, qdm, tau);
+        RT_pose_jacobian_jdot(s->c_qref, zero, p, R, J, a);
+        for (i = 0; i < 3; i++) tmp[i] = p[i] - s->pC[i];
+        mtv3(s->RC, tmp, s->c_Pd);
+        mtm3(s->RC, R, s->c_Rd);
+        memset(s->c_qdd, 0, sizeof s->c_qdd);
+        s->c_seg = 0;
+    } else {
+        tg_desired(s, t, &d);
+        if (s->mode == 1)
+            ahic_modified(s, dt, &x, &d, Ar, Or);
+        else
+            ahic_original(s, &x, &d, Ar, Or);
+        if (rr_solve(s, &x, d.seg, qm, qdm, Ar, Or, qdd) != 0) return -1;
+        inverse_dynamics(s, qm, qdm, qdd, x.fb, tau);
+        memcpy(s->c_qdd, qdd, sizeof s->c_qdd);
+        memcpy(s->c_qref, qm, sizeof s->c_qref);
+        memcpy(s->c_Pd, d.tg + TG_P, sizeof s->c_Pd);
+        memcpy(s->c_Rd, d.Rd, sizeof s->c_Rd);
+        s->c_seg = (int)d.tg[TG_SEG];
+    }
     memcpy(s->c_tau, tau, sizeof s->c_tau);
-    memcpy(s->c_qdd, qdd, sizeof s->c_qdd);
     memcpy(s->c_P, x.P, sizeof s->c_P);
-    memcpy(s->c_Pd, d.tg + TG_P, sizeof s->c_Pd);
-    memcpy(s->c_Rd, d.Rd, sizeof s->c_Rd);
     memcpy(s->c_F, x.Fe, sizeof x.Fe);
     memcpy(s->c_F + 3, x.Ne, sizeof x.Ne);
-    s->c_seg = (int)d.tg[TG_SEG];
     s->c_steps++;
     return 0;
 }
@@ -878,6 +946,7 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
             row[LG_tau_cmd + i] = tau[i];
             row[LG_tau + i] = s->tau_app[i];
             row[LG_qdd_t + i] = s->c_qdd[i];
+            row[LG_q_ref + i] = s->c_qref[i];
         }
         for (i = 0; i < 3; i++) {
             row[LG_P + i] = P[i];

@@ -35,6 +35,9 @@ enum rt_tg_layout {
     TG_WIDTH = TG_KDD + 3
 };
 
+/* One row of the joint reference table of the joint PID mode (mode 2): time, then q_ref and qd_ref. */
+enum rt_jref_layout { JR_t = 0, JR_q = 1, JR_qd = 1 + RT_N, JR_WIDTH = 1 + 2 * RT_N };
+
 /* One log row per controller instant; rt_run writes it, Python names the columns after these
  * enumerators (without LG_). Scalars, then vectors (each up to the next enumerator). */
 enum rt_log_scalars { LG_t, LG_seg, LG_nstuck, LG_SCALARS };
@@ -52,7 +55,8 @@ enum rt_log_vectors {
     LG_eo = LG_Pt + 3,          /* orientation error vect(^C R_T R_d^T) */
     LG_F = LG_eo + 3,           /* true force robot -> environment in {C} */
     LG_Fm = LG_F + 3,           /* measured force in {C} */
-    LG_WIDTH = LG_Fm + 3
+    LG_q_ref = LG_Fm + 3,       /* joint reference of the joint PID (mode 2; the measured angles otherwise) */
+    LG_WIDTH = LG_q_ref + RT_N
 };
 
 /* One recorded controller input of rt_time_ctrl (the benchmark's replay). */
@@ -72,7 +76,7 @@ typedef struct rt_sim {
     double RC[9];
     double pC[3];
     /* ---- controller ---- */
-    int mode;                   /* 0: original AHIC (Figure 5.1); 1: modified (Figure 5.22) */
+    int mode;                   /* 0: original AHIC (Figure 5.1); 1: modified (Figure 5.22); 2: joint PID */
     double kp[6], kv[6];        /* error reference controller gains, [position, orientation] */
     double lam;                 /* velocity damping of the RR (5.4.2/5.4.3) */
     double wp[3], wo[3];        /* RR task weights Wp, Wo (diagonals) */
@@ -82,11 +86,18 @@ typedef struct rt_sim {
     int jla;                    /* joint-limit avoidance (2.4.1.3, 5.2.5) */
     double jl_lo[RT_N], jl_hi[RT_N], jl_buf, jl_w0, jl_kp, jl_kv;
     double dt_max;              /* longest period the integrators accept (E.2.1) */
+    /* joint PID (mode 2, Appendix D): njref rows of JR_WIDTH doubles (enum rt_jref_layout), gains,
+     * anti-windup bound |Ki I| <= pid_imax [N m]; pid_vref 1: D term on qd_ref - qdm, 0: on -qdm */
+    int njref;
+    const double *jref;
+    double pid_kp[RT_N], pid_ki[RT_N], pid_kd[RT_N], pid_imax[RT_N];
+    int pid_vref;
+    double pid_int[RT_N];       /* controller state: the integral I of the joint error [rad s] */
     /* controller state: target trajectory X^t (modified AHIC, Table 5-2) */
     int c_init;
     double Pt[3], Vt[3], At[3], Rt[9], Wt[3], Wdt[3];
     /* controller outputs of the last step */
-    double c_tau[RT_N], c_qdd[RT_N];
+    double c_tau[RT_N], c_qdd[RT_N], c_qref[RT_N];
     double c_P[3], c_Pd[3], c_Rd[9], c_F[6];
     int c_seg;
     long c_steps, c_dt_clamped;
