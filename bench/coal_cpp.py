@@ -121,6 +121,22 @@ def kind_sets(seed: int = 9) -> dict:
     return out
 
 
+def step_set(prim_kinds, prim_rows, obs_kinds, obs_rows, self_pairs) -> tuple:
+    """The pairs of one collision-avoidance step at each of S recorded steps, in ca.h's pair order
+    (obstacle k with primitive i at k * nprim + i, then the self pairs), as a shared-shape set of POOL
+    steps (the S steps cycled when S < POOL, evenly subsampled when S > POOL).
+    prim_rows (S, nprim, 7), obs_rows (S, nobs, 7): world rows [p0, p1, r]; self_pairs [(i, j)]."""
+    prim_rows, obs_rows = np.asarray(prim_rows, float), np.asarray(obs_rows, float)
+    S, P, O = len(prim_rows), prim_rows.shape[1], obs_rows.shape[1]
+    pick = np.arange(POOL) % S if S <= POOL else np.linspace(0, S - 1, POOL).round().astype(int)
+    ia = [i for _ in range(O) for i in range(P)] + [i for i, _ in self_pairs]
+    A = prim_rows[pick][:, ia]
+    B = np.concatenate([np.repeat(obs_rows[pick], P, axis=1), prim_rows[pick][:, [j for _, j in self_pairs]]], axis=1)
+    ka = np.asarray(prim_kinds)[ia]
+    kb = np.concatenate([np.repeat(np.asarray(obs_kinds, int), P), np.asarray(prim_kinds)[[j for _, j in self_pairs]]])
+    return ka, kb, A, B, True
+
+
 def write_sets(sets: dict, directory: Path) -> Path:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -129,6 +145,11 @@ def write_sets(sets: dict, directory: Path) -> Path:
         m = len(ka)
         if A.shape != (POOL, m, 7) or B.shape != (POOL, m, 7):
             raise ValueError(f"set {name}: rows must be ({POOL}, {m}, 7), got {A.shape}, {B.shape}")
+        if shared:
+            for X in (A, B):
+                size = np.column_stack([X[:, :, 6], np.linalg.norm(X[:, :, 3:6] - X[:, :, :3], axis=2)])
+                if np.max(np.abs(size - size[0])) > 1e-9:
+                    raise ValueError(f"set {name}: shared shapes must keep their radius and length at every step")
         lines.append(f"{name} {m} {int(shared)} " + " ".join(f"{int(x)} {int(y)}" for x, y in zip(ka, kb)))
         np.ascontiguousarray(A, dtype="<f8").tofile(directory / f"{name}.a.bin")
         np.ascontiguousarray(B, dtype="<f8").tofile(directory / f"{name}.b.bin")
@@ -169,3 +190,30 @@ def check(coal_exe: Path, ours_exe: Path, directory: Path, sets: dict) -> dict:
 
 def time_sets(exe: Path, directory: Path, repeats: int, target_us: float, only=None) -> dict:
     return parse(run([exe, "time", directory, repeats, target_us] + ([only] if only else []), timeout=1200).stdout)
+
+
+def measure(repeats: int, target_us: float, rounds: int, extra_sets=None, log=print) -> dict:
+    """Build (or take the cached) programs, write the pair sets (the kinds and `extra_sets`, e.g. the
+    REDIESTRO step of bench.avoidance), check coal against ours on every pair, then time ours (the
+    FLAGS and the NATIVE build) and coal alternately over `rounds` rounds (best round per entry)."""
+    from .run import combine
+    b = Build()
+    if not b.cached:
+        log(f"compiling the coal comparison once ({' '.join(FLAGS)})")
+    coal_exe = b.wait()
+    ours, native = build_ours(FLAGS), build_ours(NATIVE)
+    sets = {**kind_sets(), **(extra_sets or {})}
+    directory = write_sets(sets, BUILD / "coal" / "pairs")
+    chk = check(coal_exe, ours, directory, sets)
+    worst = max(r["coal_tight"]["max_abs_diff_separated"] or 0.0 for r in chk.values())
+    log(f"coal (tolerance 1e-9) and ours agree to {worst:.1e} m on the separated pairs of {len(sets)} sets")
+    rs = []
+    for k in range(rounds):
+        log(f"pairs timing round {k + 1}/{rounds}: ours ({' '.join(FLAGS)}; {' '.join(NATIVE)}), then coal")
+        rs.append(time_sets(ours, directory, repeats, target_us))
+        rs.append({("rdm-native", n): v for (_, n), v in time_sets(native, directory, repeats, target_us).items()})
+        rs.append(time_sets(coal_exe, directory, repeats, target_us))
+    return {"flags": " ".join(FLAGS), "native_flags": " ".join(NATIVE), "coal_version": coal_version(),
+            "binary": {"path": str(coal_exe), "compiled_seconds": b.seconds, "cmd": " ".join(command(coal_exe)[:-6])},
+            "sets": {n: {"pairs_per_call": len(s[0])} for n, s in sets.items()}, "check": chk,
+            "timing": {f"{lab}:{name}": v for (lab, name), v in combine(rs).items()}}

@@ -356,6 +356,100 @@ def scale_section(R):
     return out
 
 
+def _separately(piece) -> str:
+    """Where a piece was not measured in the run described under Machine: when it was (`--only`)."""
+    at = piece.get("measured_at")
+    return f" Measured separately ({at}, `python -m bench.run --only`), not in the run described under Machine." if at else ""
+
+
+PAIR_TARGET = 3.0      # issue 9: pair distances >= 3x faster than the same pairs through coal's C++
+
+
+def pairs_section(R):
+    P = R.get("pairs")
+    if not P:
+        return []
+    T, chk = P["timing"], P["check"]
+    out = ["## Pair distances against coal's C++ (issue 9)", "",
+           f"`runtime/csrc/geometry.c`'s `geo_closest` (signed distance, critical points and direction) against "
+           f"coal {P['coal_version']}'s `coal::distance` (the library of the `coal` wheel) on the very same pairs "
+           "(`bench/coal_cpp.py` writes them, fixed seeds), both in C/C++ loops of `bench/timing.h` (ns per pair "
+           f"or per step, median of the repeats, best of the rounds). Same flags on both sides: `{P['flags']}` "
+           "(the wheel's `libcoal.so` is a CMake Release build for baseline x86-64, no AVX; our C and both timing "
+           f"programs are compiled alike); ours also at `{P['native_flags']}`. Random pairs: REDIESTRO-sized "
+           "primitives (radius 0.03-0.15 m, axis 0.05-0.5 m, random orientation, centres in a 1 m cube). "
+           "coal: `coal::distance` with the default request (GJK/EPA tolerance 1e-6); *functor*: a prebuilt "
+           "`coal::ComputeDistance` per pair (coal's fastest path); *tight*: the functor at tolerance 1e-9 "
+           "(ours is exact for sphere/capsule pairs and sphere-cylinder, GJK to a 1e-13 relative gap otherwise). "
+           f"Ratio = the faster of coal's two default-tolerance paths / ours (`{P['flags']}`); target ≥ {PAIR_TARGET:g}×.", "",
+           "| pairs | per call | ours ns | ours native ns | coal::distance ns | coal functor ns | coal tight ns "
+           "| ratio | target | met? | max abs Δd (tight, default) | in collision? differs |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    met = total = 0
+    for name, info in P["sets"].items():
+        r, rn, c, cf, ct = (_t(T, f"{lab}:{name}") for lab in ("rdm", "rdm-native", "coal", "coal-functor", "coal-tight"))
+        best = min(x for x in (c, cf) if x) if (c or cf) else None
+        ratio = best / r if best and r else None
+        ok = "—"
+        if ratio is not None:
+            total += 1
+            met += ratio >= PAIR_TARGET
+            ok = _yes(ratio >= PAIR_TARGET)
+        k = chk.get(name, {})
+        dt, dd = (k.get(x, {}).get("max_abs_diff_separated") for x in ("coal_tight", "coal"))
+        diff = " ".join(f"{x:.1e}" if x is not None else "—" for x in (dt, dd))
+        differs = k.get("coal_tight", {}).get("collision_answer_differs", "—")
+        fail = k.get("coal_tight", {}).get("failed", 0) + k.get("coal", {}).get("failed", 0)
+        out.append(f"| {name} | {info['pairs_per_call']} | {_ns(r)} | {_ns(rn)} | {_ns(c)} | {_ns(cf)} | {_ns(ct)} | "
+                   f"{f'**{ratio:.2f}×**' if ratio else '—'} | ≥ {PAIR_TARGET:g}× | {ok} | {diff} m | {differs}"
+                   + (f" (coal failed on {fail})" if fail else "") + " |")
+    out += ["", f"Pair-distance speed targets met: **{met} of {total}**.{_separately(P)} Per call: the pairs one timed call "
+            "evaluates (a set of more than one pair is one collision-avoidance step, its ns is per step). "
+            "max abs Δd: coal against ours over the separated pairs; *differs*: pairs (neither touching within 1e-7) "
+            "where coal at 1e-9 and ours disagree on overlap; coal failed = its EPA returned -DBL_MAX.", ""]
+    b = P.get("binary")
+    if b:
+        out += [f"coal program: `{b['path'].split('/bench/', 1)[-1] if '/bench/' in b['path'] else b['path']}`, built "
+                f"with `{_short(b['cmd'])} -lcoal`" + (f" in {b['compiled_seconds']:.0f} s (this run)"
+                                                        if b.get("compiled_seconds") else " (cached)") + ".", ""]
+    return out
+
+
+CA_TARGET_US = 20.0    # issue 9: one collision-avoidance step of REDIESTRO <= 20 us median
+
+
+def avoidance_section(R):
+    A = R.get("avoidance")
+    if not A:
+        return []
+    out = ["## Collision-avoidance step (issue 9)", ""]
+    if "error" in A:
+        return out + [f"Not measured: {A['error']}.", ""]
+    fr = _t(R.get("timing", {}), "rdm:link_frames")
+    out += [A["setup"], "",
+            f"`ca_time_step` (runtime/csrc/ca.c, the runtime's cffi build, `{A['flags']}`) times each `ca_vel_step` "
+            f"call in C on the {A['steps']} recorded (q, trajectory row) inputs, {A['repeats']} passes "
+            f"({A['timed']} steps timed). {A['active_steps']} of the steps have active collision rows (mean "
+            f"{A['rows_mean']:.1f}, at most {A['rows_max']}); minimum gap over the run {A['gap_min'] * 1000:.1f} mm; "
+            f"{A['pairs']} pairs checked per step ({A['obstacle_pairs']} arm-obstacle, {A['self_pairs']} self).", "",
+            "| quantity | median µs | p99 µs | target | met? |", "|---|---|---|---|---|",
+            f"| one CA step (frames, all pairs, rows, solve) | **{A['median_us']:.2f}** | {A['p99_us']:.2f} | "
+            f"≤ {CA_TARGET_US:g} µs median | {_yes(A['median_us'] <= CA_TARGET_US)} |",
+            f"| the same step without obstacles and self pairs (frames, main task, JLA, W_v, solve) | "
+            f"{A['no_pairs_median_us']:.2f} | {A['no_pairs_p99_us']:.2f} | — | — |"]
+    if fr:
+        out.append(f"| in it, the frames: `link_frames` alone (C harness above, `-O3 -march=native`) | {fr / 1000:.3f} | — | — | — |")
+    out.append(f"| difference: the pairs (bounding-sphere cull, geo_closest where it can matter) and their rows | "
+               f"{A['median_us'] - A['no_pairs_median_us']:.2f} | — | — | — |")
+    P = R.get("pairs", {}).get("timing", {})
+    allp = _t(P, "rdm:rediestro-step")
+    if allp:
+        out.append(f"| for scale: all {A['pairs']} pairs of a step by geo_closest, no cull (pairs section) | "
+                   f"{allp / 1000:.2f} | — | — | — |")
+    out += ["", f"Target met: {_yes(A['median_us'] <= CA_TARGET_US)}.{_separately(A)}", ""]
+    return out
+
+
 def runtime_section(R):
     rt = R.get("runtime", {})
     if "results" not in rt:
@@ -445,7 +539,7 @@ def write(R: dict, out_dir: Path = BENCH) -> Path:
              "described under Machine. Reproduce with `make bench` (the Pinocchio comparison program compiles "
              "once, a few minutes, and is cached in `bench/build/`).", ""]
     for sec in (machine_section, ops_section, timing_section, levels_section, python_section, context_section,
-                scale_section, runtime_section):
+                pairs_section, avoidance_section, scale_section, runtime_section):
         lines += sec(R)
     md = out_dir / "REPORT.md"
     md.write_text("\n".join(lines).rstrip() + "\n")

@@ -10,9 +10,12 @@
   6. Python call overhead (rdm default API, out= path, raw cffi, pin.rnea)
   7. scale study (synthetic chains, both back-ends under time limits, fits, ns of ID and M against n)
   8. runtime.bench.measure() if that module exists
-  9. bench/REPORT.md and bench/scale.png (from bench/build/results.json)
+  9. pair distances against coal's C++ (bench/coal_cpp.py: per pair kind and one REDIESTRO
+     collision-avoidance step) and the collision-avoidance step ca_time_step (bench/avoidance.py)
+ 10. bench/REPORT.md and bench/scale.png (from bench/build/results.json)
 
-Options: --quick (few repeats, n = 3, 7 only: a smoke run), --no-scale, --no-pinocchio.
+Options: --quick (few repeats, n = 3, 7 only: a smoke run), --no-scale, --no-pinocchio,
+--only pairs,avoidance (just those pieces, merged into bench/build/results.json and the report).
 """
 from __future__ import annotations
 
@@ -25,7 +28,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import geometry, harness, naive, pinmodel, pinocchio_cpp, pycall, report, scale
+from . import avoidance, coal_cpp, geometry, harness, naive, pinmodel, pinocchio_cpp, pycall, report, scale
 from .common import BUILD, ROOT, log, machine
 
 KEY_FUNCTIONS = ("inverse_dynamics", "mass_matrix", "bias_forces", "gravity", "coriolis", "pose_jacobian_jdot",
@@ -78,12 +81,16 @@ def main(argv=None) -> int:
     ap.add_argument("--sympy-limit", type=float, default=150.0, help="seconds per sympy generation")
     ap.add_argument("--compile-limit", type=float, default=150.0, help="seconds per scale-study compile")
     ap.add_argument("--report-only", action="store_true", help="rewrite the report from bench/build/results.json")
+    ap.add_argument("--only", type=lambda v: v.split(","), metavar="PIECES",
+                    help=f"run only these pieces ({', '.join(PIECES)}), merged into the last results")
     a = ap.parse_args(argv)
     if a.report_only:
         report.write(json.loads((BUILD / "results.json").read_text()))
         return 0
-    t_start = time.perf_counter()
     repeats, target_us, rounds = (7, 500.0, 1) if a.quick else (31, 2000.0, 3)
+    if a.only:
+        return only(a.only, repeats, target_us, rounds)
+    t_start = time.perf_counter()
     BUILD.mkdir(parents=True, exist_ok=True)
     R = {"started": datetime.datetime.now().isoformat(timespec="seconds"), "machine": machine(),
          "versions": versions(), "repeats": repeats, "target_us": target_us, "rounds": rounds,
@@ -212,11 +219,60 @@ def main(argv=None) -> int:
         except Exception as e:  # noqa: BLE001  (another component: report, do not fail the benchmark)
             R["runtime"] = {"error": f"{type(e).__name__}: {e}"}
 
+    # 9. collision avoidance: pair distances against coal, the CA step -------------------------------------
+    pieces(R, PIECES, repeats, target_us, rounds)
+
     R["total_seconds"] = time.perf_counter() - t_start
     R["load_after"] = os.getloadavg()
     (BUILD / "results.json").write_text(json.dumps(R, indent=1, default=str))
     md = report.write(R)
     log(f"wrote {md.relative_to(ROOT)} and bench/scale.png in {R['total_seconds'] / 60:.1f} min")
+    return 0
+
+
+PIECES = ("avoidance", "pairs")     # in this order: the CA step's recorded run gives the pairs' REDIESTRO step
+
+
+def pieces(R: dict, names, repeats: int, target_us: float, rounds: int):
+    """The collision-avoidance pieces into R: 'avoidance' (bench.avoidance.measure), 'pairs'
+    (bench.coal_cpp.measure, with the recorded REDIESTRO step when the CA run is available)."""
+    step = None
+    if "avoidance" in names or "pairs" in names:
+        log("collision avoidance: recording the REDIESTRO run of bench/avoidance.py")
+        try:
+            rec = avoidance.record()
+            step = {"rediestro-step": avoidance.step_set(rec)}
+        except Exception as e:  # noqa: BLE001  (another component: report, do not fail the benchmark)
+            rec, err = None, f"{type(e).__name__}: {e}"
+            log(f"no collision-avoidance run: {err}")
+            if "avoidance" in names:
+                R["avoidance"] = {"error": err}
+    if "avoidance" in names and rec is not None:
+        R["avoidance"] = avoidance.measure(rec, repeats=max(1, rounds) * 3, log=log)
+    if "pairs" in names:
+        R["pairs"] = coal_cpp.measure(repeats, target_us, rounds, step, log=log)
+
+
+def only(names, repeats: int, target_us: float, rounds: int) -> int:
+    """`--only`: run these pieces and merge them into bench/build/results.json (when it holds a full run,
+    the report is rewritten; each piece's section says when it was measured)."""
+    bad = [n for n in names if n not in PIECES]
+    if bad:
+        print(f"bench: --only: unknown piece {', '.join(bad)} (pieces: {', '.join(PIECES)})", file=sys.stderr)
+        return 2
+    path = BUILD / "results.json"
+    R = json.loads(path.read_text()) if path.is_file() else {}
+    pieces(R, names, repeats, target_us, rounds)
+    for k in names:
+        if k in R:
+            R[k]["measured_at"] = datetime.datetime.now().isoformat(timespec="seconds")
+    BUILD.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(R, indent=1, default=str))
+    if "robots" in R:
+        md = report.write(R)
+        log(f"merged {', '.join(names)} into {path.relative_to(ROOT)}; wrote {md.relative_to(ROOT)}")
+    else:
+        sys.stdout.write("\n".join(report.pairs_section(R) + report.avoidance_section(R)) + "\n")
     return 0
 
 

@@ -143,3 +143,69 @@ def test_right_angle_variant_rounds_only_the_twists():
         assert (b.a, b.d, b.mass) == (a.a, a.d, a.mass) and np.array_equal(b.inertia, a.inertia)
     c = geometry.counts(built, ["gravity"])
     assert 0 < c["gravity"]["total"] < geometry.op_counts(built, ["gravity"])["gravity"]["total"]
+
+
+def test_coal_pairs_same_distances_as_ours(tmp_path):
+    """The coal comparison (bench/coal_cpp.py): both programs build and read the same pair files; on every
+    timed pair coal (tolerance 1e-9) and ours agree to 1e-6 m where separated and on "in collision?";
+    ours equals the Python API on them; a short timing run gives every side and set."""
+    pytest.importorskip("coal")
+    from bench import coal_cpp
+    try:
+        coal_cpp.prefix()
+    except FileNotFoundError as e:
+        pytest.skip(str(e))
+    sets = coal_cpp.kind_sets(seed=3)
+    rng = np.random.default_rng(4)                   # a step-like set: 3 primitives, 2 obstacles, 1 self pair
+
+    def moving(kind):                                # one shape, a random rigid motion per step
+        row = coal_cpp.random_rows(kind, rng, 1)[0]
+        Rs = np.linalg.qr(rng.normal(size=(harness.POOL, 3, 3)))[0]
+        t = rng.uniform(-0.4, 0.4, (harness.POOL, 1, 3))
+        ends = np.einsum("kij,pj->kpi", Rs, row[:6].reshape(2, 3)) + t
+        return np.column_stack([ends.reshape(-1, 6), np.full(harness.POOL, row[6])])[:, None]
+    prims = np.concatenate([moving(k) for k in ("cylinder", "capsule", "sphere")], axis=1)
+    obs = np.concatenate([moving(k) for k in ("sphere", "cylinder")], axis=1)
+    ka, kb, A, B, shared = coal_cpp.step_set([2, 1, 0], prims, [0, 2], obs, [(0, 2)])
+    assert shared and len(ka) == 3 * 2 + 1 and list(ka) == [2, 1, 0, 2, 1, 0, 2] and list(kb) == [0, 0, 0, 2, 2, 2, 0]
+    assert np.array_equal(A[5, 4], prims[5, 1]) and np.array_equal(B[5, 4], obs[5, 1])   # obstacle 1, primitive 1
+    assert np.array_equal(A[5, 6], prims[5, 0]) and np.array_equal(B[5, 6], prims[5, 2])  # the self pair
+    sets["step"] = (ka, kb, A, B, shared)
+    directory = coal_cpp.write_sets(sets, tmp_path / "pairs")
+    coal_exe, ours = coal_cpp.Build().wait(), coal_cpp.build_ours()
+    chk = coal_cpp.check(coal_exe, ours, directory, sets)
+    for name, r in chk.items():
+        assert r["max_abs_diff_python"] < 1e-12, name
+        t = r["coal_tight"]
+        assert t["max_abs_diff_separated"] < 1e-6 and t["collision_answer_differs"] == 0, (name, t)
+        assert r["coal"]["max_abs_diff_separated"] < 1e-5, name        # coal's default tolerance is 1e-6
+    assert sum(r["overlapping"] for r in chk.values()) > 0            # the sets include overlapping pairs
+    res = {**coal_cpp.time_sets(ours, directory, 1, 20), **coal_cpp.time_sets(coal_exe, directory, 1, 20, "step")}
+    assert set(res) == {("rdm", n) for n in sets} | {(lab, "step") for lab in ("coal", "coal-functor", "coal-tight")}
+    assert all(v["ns"] > 0 for v in res.values())
+
+
+def test_avoidance_step_times_the_pairs_the_loop_checks(tmp_path):
+    """bench/avoidance.py: the recorded REDIESTRO run has active rows and no overlap; the `rediestro-step`
+    pair set holds the pairs the C loop checked (its exact per-step minimum gap and per-obstacle minima
+    are the minima of these pairs' distances); coal agrees with ours on them; the step is timed."""
+    from bench import avoidance, coal_cpp
+    from runtime.geometry import closest_arrays
+    rec = avoidance.record()
+    run, S = rec.run, len(rec.run.t)
+    assert run.fault is None and np.mean(run.log["n_active"] > 0) > 0.5 and run.log["n_overlap"].max() == 0
+    ka, kb, A, B, shared = avoidance.step_set(rec)
+    P, M = len(rec.control.prims), len(ka)
+    assert shared and M == len(rec.control.pairs) and S <= harness.POOL
+    out, _ = closest_arrays(np.tile(ka, S), A[:S].reshape(-1, 7), np.tile(kb, S), B[:S].reshape(-1, 7))
+    d = out[:, 0].reshape(S, M)
+    assert np.allclose(d.min(axis=1), run.log["gap_min"], rtol=0, atol=1e-12)
+    for k in range(len(rec.control.obstacles)):
+        assert np.allclose(d[:, k * P:(k + 1) * P].min(axis=1), run.log["gap_obstacle"][:, k], rtol=0, atol=1e-12)
+    pytest.importorskip("coal")
+    sets = {"rediestro-step": (ka, kb, A, B, shared)}
+    chk = coal_cpp.check(coal_cpp.Build().wait(), coal_cpp.build_ours(), coal_cpp.write_sets(sets, tmp_path), sets)
+    t = chk["rediestro-step"]["coal_tight"]
+    assert t["max_abs_diff_separated"] < 1e-6 and t["collision_answer_differs"] == 0, t
+    m = avoidance.measure(rec, repeats=1, log=lambda _: None)
+    assert m["timed"] == S and 0 < m["no_pairs_median_us"] and 0 < m["median_us"] and m["pairs"] == M

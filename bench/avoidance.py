@@ -1,0 +1,107 @@
+"""One collision-avoidance step of REDIESTRO for `make bench` (issue 9: <= 20 us median).
+
+A recorded run: runtime.avoidance's velocity-level configuration control (the C loop ca_run) moves the
+tool along a straight line past three obstacles placed near the arm (SETUP below; our choice, the
+thesis gives no such benchmark), with SOCA/MOCA rows, self-collision rows, JLA and time-varying W_v on.
+Then ca_time_step times each ca_vel_step call in C (frames, every arm-obstacle and self pair, the
+active rows, the weighted Cholesky solve) on the recorded (q, trajectory row) inputs, and once more
+with the obstacles and self pairs switched off (the split: what the pairs and rows cost).
+The same recorded steps give the pair set `rediestro-step` of bench/coal_cpp.py (all the pairs of a
+step, through ours and through coal).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+# Start at a bent-elbow configuration and move the tool 0.46 m in 3 s, orientation held; three
+# obstacles (scenario units: mm, s) placed where the arm passes or ends (measured: without rows the
+# forearm comes to 10 mm of the post, with them 44 mm; rows are active on every step, 7 on average):
+# a ball above the end of the tool's path, a post under the forearm's end position and a ball swinging
+# beside the upper arm. W_c by Colbaugh's (3.3.16) (a fixed W_c = 100 holds every gap inside its SOI,
+# and the tool then misses the line by 0.2 m).
+SETUP = {
+    "q0_deg": [0, -30, 0, 90, 0, 60, 0],
+    "move_mm": [-250, -300, -200],
+    "duration_s": 3.0,
+    "obstacles": [
+        {"name": "ball", "sphere": {"center": [200, 150, 950], "radius": 60}, "soi": 160},
+        {"name": "post", "cylinder": {"p0": [350, 100, 300], "p1": [350, 100, 620], "radius": 40}, "soi": 160},
+        {"name": "swing", "sphere": {"center": [400, 170, 1100], "radius": 50}, "soi": 180,
+         "path": {"amplitude": [0, 100, 0], "frequency_hz": 0.5, "phase_deg": 0}},
+    ],
+    "settings": {"wc_mode": "colbaugh", "wv_mode": "time-varying", "jla": True, "self_collision": True},
+}
+
+
+@dataclass
+class Recorded:
+    robot: object
+    control: object          # runtime.avoidance.ConfigurationControl
+    run: object              # its Run
+    traj: np.ndarray         # (nk, CT_WIDTH) trajectory rows
+
+
+def describe() -> str:
+    s = SETUP
+    obs = "; ".join(f"{o['name']}: {next(k for k in ('sphere', 'cylinder', 'capsule') if k in o)} r "
+                    f"{next(o[k] for k in ('sphere', 'cylinder', 'capsule') if k in o)['radius']} mm, SOI {o['soi']} mm"
+                    + (", moving" if "path" in o else "") for o in s["obstacles"])
+    return (f"Recorded run (`bench/avoidance.py`): REDIESTRO from q = {s['q0_deg']} deg, the tool moved "
+            f"{s['move_mm']} mm in a straight line in {s['duration_s']:g} s (orientation held), velocity-level "
+            f"configuration control with collision rows (Colbaugh W_c), self-collision rows, JLA and time-varying "
+            f"W_v (runtime.avoidance.Settings otherwise at its defaults); "
+            f"three obstacles near the arm ({obs}).")
+
+
+def record(robot=None) -> Recorded:
+    """Run the set-up through the C loop and keep the run."""
+    import rdm
+    from runtime.avoidance import ConfigurationControl, Settings, line_trajectory
+    from runtime.obstacles import parse
+    robot = robot if robot is not None else rdm.load("rediestro")
+    obstacles = parse(SETUP["obstacles"], "bench/avoidance.py")
+    settings = Settings(**SETUP["settings"])
+    cc = ConfigurationControl(robot, settings, obstacles)
+    q0 = np.radians(SETUP["q0_deg"])
+    p0, R0 = robot.forward_kinematics(q0)
+    traj = line_trajectory(p0, R0, p0 + np.asarray(SETUP["move_mm"]) / 1000.0, R0, SETUP["duration_s"], settings.dt)
+    return Recorded(robot, cc, cc.run(q0, traj), traj)
+
+
+def step_set(rec: Recorded) -> tuple:
+    """The pairs of every recorded step (world-placed primitives and obstacles, ca.h's pair order) as
+    bench/coal_cpp.py's `rediestro-step` set."""
+    from runtime.avoidance import KIND, place_primitives
+    from .coal_cpp import step_set as make
+    cc, run = rec.control, rec.run
+    prims = np.array([[s._row for _, s in place_primitives(rec.robot, q)] for q in run.log["q"]])
+    obs = np.array([[ob.shape(t)._row for ob in cc.obstacles] for t in run.t])
+    return make([KIND[p.kind] for p in cc.prims], prims, [KIND[o.kind] for o in cc.obstacles], obs, cc.self_pairs)
+
+
+def measure(rec: Recorded, repeats: int = 9, log=print) -> dict:
+    """Median and p99 of ca_vel_step over the recorded steps (`repeats` passes; ca_time_step), and the same
+    with the obstacles and self pairs taken out of a copy of the controller (frames, main task, JLA, W_v,
+    solve only)."""
+    from runtime.avoidance import ConfigurationControl
+    from rdm.build import CFLAGS
+    cc, run = rec.control, rec.run
+    qs, traj = run.log["q"], rec.traj[:len(run.t)]
+    bare = ConfigurationControl(rec.robot, cc.settings, ())
+    bare.c.nself = 0
+    full = np.concatenate([cc.time_step(qs, traj) for _ in range(repeats)])
+    none = np.concatenate([bare.time_step(qs, traj) for _ in range(repeats)])
+    n_active = run.log["n_active"]
+    out = {"setup": describe(), "flags": " ".join(CFLAGS), "steps": len(run.t), "repeats": repeats,
+           "timed": int(full.size), "median_us": float(np.median(full)), "p99_us": float(np.percentile(full, 99)),
+           "no_pairs_median_us": float(np.median(none)), "no_pairs_p99_us": float(np.percentile(none, 99)),
+           "active_steps": int(np.sum(n_active > 0)), "rows_mean": float(n_active.mean()),
+           "rows_max": int(n_active.max()), "gap_min": float(run.log["gap_min"].min()),
+           "overlap_steps": int(np.sum(run.log["n_overlap"] > 0)), "pairs": len(cc.pairs),
+           "obstacle_pairs": len(cc.prims) * len(cc.obstacles), "self_pairs": len(cc.self_pairs),
+           "max_position_error_m": float(np.max(np.linalg.norm(run.log["ep"], axis=1)))}
+    log(f"CA step: median {out['median_us']:.2f} us, p99 {out['p99_us']:.2f} us over {out['timed']} steps "
+        f"(without pairs {out['no_pairs_median_us']:.2f} us)")
+    return out
