@@ -6,10 +6,10 @@
  * finite differences, numpy's SVD and least squares. One step, top to bottom:
  *   frames      place_frames: RT_link_frames (velocity level) or RT_link_kinematics (acceleration
  *               level: velocities and J-dot q-dot of material points), 3.3.1-3.3.2
- *   primitives  world_shape, bounding: every arm primitive placed in the base frame, obstacles moved
- *               by obstacle_motion
- *   pairs       collision_rows: every arm primitive x every obstacle and every self pair; a bounding-
- *               sphere lower bound first, geo_closest (geometry.c, exact) only where it can matter
+ *   primitives  world_shape, axis_frame: every arm primitive placed in the base frame, obstacles
+ *               moved by obstacle_motion
+ *   pairs       collision_rows: every arm primitive x every obstacle and every self pair; a
+ *               separating-axis lower bound first, geo_closest (geometry.c, exact) only where it can matter
  *   rows        add_row: J_c = -u^T (J^c_a(p_a) - J^c_b(p_b)) (3.3.13-3.3.15), W_c (3.3.16), targets
  *   solve       ca_vel_step: (3.3.7-3.3.11) + JLA (2.4.4) + W_v (§A.3), Cholesky (rt_chol_solve)
  *   loop        ca_run: Euler q += dt qdot, one log row per step
@@ -103,17 +103,24 @@ static void world_shape(const frames *f, const ca_prim *p, geo_shape *g)
     }
 }
 
-/* Bounding sphere (centre c, radius) of a primitive: the axis midpoint and the farthest surface point. */
-static double bounding(const geo_shape *g, double *c)
+/* The frame of a primitive for the cheap lower bound: axis midpoint c, unit axis e, half length h. */
+static void axis_frame(const geo_shape *g, double *c, double *e, double *h)
 {
-    double d[3], h;
     int i;
     for (i = 0; i < 3; i++) {
         c[i] = 0.5 * (g->p0[i] + g->p1[i]);
-        d[i] = 0.5 * (g->p1[i] - g->p0[i]);
+        e[i] = 0.5 * (g->p1[i] - g->p0[i]);
     }
-    h = sqrt(dot3(d, d));
-    return g->kind == GEO_CYLINDER ? sqrt(h * h + g->r * g->r) : h + g->r;
+    *h = sqrt(dot3(e, e));
+    for (i = 0; i < 3; i++) e[i] = *h > 0.0 ? e[i] / *h : 0.0;
+}
+
+/* Half the extent of a primitive's projection on the unit direction n (its support function):
+ * h |e.n| + r (sphere, capsule), h |e.n| + r sqrt(1 - (e.n)^2) (flat cylinder). */
+static double half_extent(int kind, const double *e, double h, double r, const double *n)
+{
+    double en = fabs(dot3(e, n));
+    return h * en + (kind == GEO_CYLINDER ? r * sqrt(en < 1.0 ? 1.0 - en * en : 0.0) : r);
 }
 
 /* Displacement d, velocity v and acceleration acc of an obstacle at t (ca.h): piecewise linear
@@ -284,10 +291,11 @@ void ca_singular_values(const double *J, double *sv)
 
 /* ------------------------------------------------------------------ pairs and rows */
 /* The placed scene of one instant: arm primitives, obstacles (and their velocity, acceleration) and
- * bounding spheres. */
+ * their axis frames. */
 typedef struct scene {
     geo_shape arm[CA_MAX_PRIMS], obs[CA_MAX_OBS];
-    double arm_c[CA_MAX_PRIMS][3], arm_r[CA_MAX_PRIMS], obs_c[CA_MAX_OBS][3], obs_r[CA_MAX_OBS];
+    double arm_c[CA_MAX_PRIMS][3], arm_e[CA_MAX_PRIMS][3], arm_h[CA_MAX_PRIMS];
+    double obs_c[CA_MAX_OBS][3], obs_e[CA_MAX_OBS][3], obs_h[CA_MAX_OBS];
     double obs_v[CA_MAX_OBS][3], obs_a[CA_MAX_OBS][3];
 } scene;
 
@@ -296,7 +304,7 @@ static void place_scene(const ca_sim *c, const frames *f, double t, scene *s)
     int i, k;
     for (i = 0; i < c->nprim; i++) {
         world_shape(f, &c->prim[i], &s->arm[i]);
-        s->arm_r[i] = bounding(&s->arm[i], s->arm_c[i]);
+        axis_frame(&s->arm[i], s->arm_c[i], s->arm_e[i], &s->arm_h[i]);
     }
     for (k = 0; k < c->nobs; k++) {
         const ca_obstacle *ob = &c->obs[k];
@@ -308,7 +316,7 @@ static void place_scene(const ca_sim *c, const frames *f, double t, scene *s)
             s->obs[k].p0[i] = ob->p0[i] + d[i];
             s->obs[k].p1[i] = ob->p1[i] + d[i];
         }
-        s->obs_r[k] = bounding(&s->obs[k], s->obs_c[k]);
+        axis_frame(&s->obs[k], s->obs_c[k], s->obs_e[k], &s->obs_h[k]);
     }
 }
 
@@ -325,19 +333,29 @@ static void pair_members(const ca_sim *c, int p, int *ia, int *ib)
     }
 }
 
-/* Lower bound of pair p's gap from the bounding spheres; *a, *b its shapes. */
+/* A lower bound of pair p's gap; *a, *b its shapes. Separating axes: along any unit n the gap is at
+ * least |(c_b - c_a).n| minus the two half extents; n = the line of the axis midpoints, e_a, e_b. */
 static double pair_bound(const ca_sim *c, const scene *s, int p, const geo_shape **a, const geo_shape **b)
 {
-    int ia, ib, i;
-    const double *cb;
-    double rb, d[3];
+    int ia, ib, i, j;
+    const double *cb, *eb, *dirs[3];
+    double hb, d[3], dn[3], len, lb = -CA_FAR;
     pair_members(c, p, &ia, &ib);
     *a = &s->arm[ia];
     *b = ib < 0 ? &s->obs[-1 - ib] : &s->arm[ib];
     cb = ib < 0 ? s->obs_c[-1 - ib] : s->arm_c[ib];
-    rb = ib < 0 ? s->obs_r[-1 - ib] : s->arm_r[ib];
+    eb = ib < 0 ? s->obs_e[-1 - ib] : s->arm_e[ib];
+    hb = ib < 0 ? s->obs_h[-1 - ib] : s->arm_h[ib];
     for (i = 0; i < 3; i++) d[i] = cb[i] - s->arm_c[ia][i];
-    return sqrt(dot3(d, d)) - s->arm_r[ia] - rb;
+    len = sqrt(dot3(d, d));
+    for (i = 0; i < 3; i++) dn[i] = len > 0.0 ? d[i] / len : 0.0;
+    dirs[0] = dn, dirs[1] = s->arm_e[ia], dirs[2] = eb;
+    for (j = 0; j < 3; j++) {
+        double g = fabs(dot3(d, dirs[j])) - half_extent((*a)->kind, s->arm_e[ia], s->arm_h[ia], (*a)->r, dirs[j])
+                   - half_extent((*b)->kind, eb, hb, (*b)->r, dirs[j]);
+        if (dot3(dirs[j], dirs[j]) > 0.5 && g > lb) lb = g;
+    }
+    return lb;
 }
 
 /* W_c of a row at `gap` with activation margin m: fixed wc, or Colbaugh (3.3.16)
@@ -411,7 +429,7 @@ static void add_row(const ca_sim *c, const frames *f, const scene *s, int p, con
 
 /* Every pair at one instant: the active rows (obstacle pairs while gap < soi - r, self pairs while
  * gap < self_margin, when their kind of row is enabled), and the records of ca.h (gaps, minima,
- * counts). A pair is evaluated exactly (geo_closest) only if its bounding-sphere lower bound is inside
+ * counts). A pair is evaluated exactly (geo_closest) only if its lower bound (pair_bound) is inside
  * its margin, or below the running minimum of its group (an obstacle, or the self pairs), so the
  * minima are exact; the others keep the lower bound in gap[]. Returns the number of rows or -1. */
 static int collision_rows(ca_sim *c, const frames *f, double t, int level, double *J, double *w,
