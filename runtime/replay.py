@@ -23,7 +23,7 @@ import numpy as np
 
 from rdm.build import write_atomic
 
-from .views import ARM, BASE, CLOSE, OBSTACLE, _ends, _kind, _shape_of
+from .views import ARM, BASE, CLOSE, OBSTACLE, ends, kind_of, shape_named
 
 MAX_FRAMES = 400
 KINDS = {"sphere": 0, "capsule": 1, "cylinder": 2}
@@ -44,16 +44,16 @@ def _run_data(name, run, robot, place) -> dict:
         arm = place(robot, run.log["q"][i])
         obs = [(ob, ob.at(run.t[i])) for ob in run.obstacles]
         if j == 0:
-            shapes = ([{"name": n, "kind": KINDS[_kind(s)], "r": s.radius,
+            shapes = ([{"name": n, "kind": KINDS[kind_of(s)], "r": s.radius,
                         "group": "base" if n.startswith("base") else "arm"} for n, s in arm]
                       + [{"name": ob.name, "kind": KINDS[ob.kind], "r": ob.radius, "soi": ob.soi,
                           "group": "obstacle"} for ob, _ in obs])
-        row = [x for _, s in arm for p in _ends(s) for x in p]
+        row = [x for _, s in arm for p in ends(s) for x in p]
         row += [x for _, (p0, p1, *_r) in obs for x in (*p0, *p1)]
         frames.append(np.round(row, 4).tolist())
         k = int(run.log["pair_min"][i])
         pair = run.pairs[k] if 0 <= k < len(run.pairs) else None
-        sa, sb = (_shape_of(n, arm, obs) for n in pair) if pair else (None, None)
+        sa, sb = (shape_named(n, arm, obs, run.t[i]) for n in pair) if pair else (None, None)
         close.append(np.round(np.concatenate(closest(sa, sb)[1:]), 4).tolist() if sa and sb else None)
         info.append(f"gap min {1000 * run.log['gap_min'][i]:.1f} mm"
                     + (f" ({pair[0]} - {pair[1]})" if pair else "")

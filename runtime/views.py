@@ -23,13 +23,14 @@ from .plots import TITLE_WIDTH, plt, save
 
 ARM, BASE, OBSTACLE, CLOSE = "#d9822b", "#8c8c8c", "#3b7dd8", "#d62728"
 VIEW = (22.0, -58.0)              # elevation, azimuth (deg) of every 3-D view
+FLOOR = 1e-4                      # error plots are logarithmic, errors below this drawn at it
 
 
 def gaps_plot(runs: dict, out: Path, title: str):
     """Distances, tracking errors and conditioning over time, every variant on each panel."""
     first = next(iter(runs.values()))
     obstacles = tuple(first.obstacles)
-    panels = (["obstacles"] if obstacles else []) + ["self", "errors", "cond"]
+    panels = (["obstacles"] if obstacles else []) + ["self", "position", "orientation", "cond"]
     fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.6 * len(panels) + 1), sharex=True,
                              layout="constrained", squeeze=False)
     fig.suptitle(textwrap.fill(title, TITLE_WIDTH))
@@ -43,10 +44,10 @@ def gaps_plot(runs: dict, out: Path, title: str):
                 ax["obstacles"].plot(run.t, 1000 * log["gap_obstacle"][:, k], color=colour,
                                      ls=styles[k % len(styles)], label=f"{name}: {ob.name}")
         ax["self"].plot(run.t, 1000 * log["gap_self"], color=colour, label=name)
-        ax["errors"].plot(run.t, 1000 * np.linalg.norm(log["ep"], axis=1), color=colour,
-                          label=f"{name}: position [mm]")
-        ax["errors"].plot(run.t, np.degrees(np.linalg.norm(log["eo"], axis=1)), color=colour, ls="--",
-                          label=f"{name}: orientation [deg]")
+        ax["position"].plot(run.t, np.maximum(1000 * np.linalg.norm(log["ep"], axis=1), FLOOR), color=colour,
+                            label=name)
+        ax["orientation"].plot(run.t, np.maximum(np.degrees(np.linalg.norm(log["eo"], axis=1)), FLOOR),
+                               color=colour, label=name)
         ax["cond"].plot(run.t, log["cond"], color=colour, label=f"{name}: cond")
         ax["cond"].plot(run.t, log["wv"], color=colour, ls="--", label=f"{name}: W_v")
     if obstacles:
@@ -57,7 +58,10 @@ def gaps_plot(runs: dict, out: Path, title: str):
         a.set_ylabel("gap arm - obstacle [mm]\n(grey: SOI margin)")
     ax["self"].axhline(0, color="k", lw=1)
     ax["self"].set_ylabel("self-collision\nminimum gap [mm]")
-    ax["errors"].set_ylabel("tracking error\n|e_p| mm, |e_o| deg")
+    for key in ("position", "orientation"):           # log: a free sub-task's error would hide the other's
+        ax[key].set_yscale("log")
+    ax["position"].set_ylabel(f"position error\n|P^d - P| [mm] (>= {FLOOR:g})")
+    ax["orientation"].set_ylabel(f"orientation error\n|e_O| [deg] (>= {FLOOR:g})")
     ax["cond"].set_ylabel("cond [J_P; J_O] (m, rad)\nand W_v")
     ax["cond"].set_yscale("log")
     axes[-1, 0].set_xlabel("time [s]")
@@ -131,13 +135,13 @@ def _surface(a, kind, p0, p1, r, colour, alpha, res=14):
             _surface(a, "sphere", c, c, r, colour, alpha, res)
 
 
-def _kind(shape) -> str:
+def kind_of(shape) -> str:
     return type(shape).__name__.lower()
 
 
-def _ends(shape):
-    p0 = shape.center if _kind(shape) == "sphere" else shape.p0
-    p1 = shape.center if _kind(shape) == "sphere" else shape.p1
+def ends(shape):
+    p0 = shape.center if kind_of(shape) == "sphere" else shape.p0
+    p1 = shape.center if kind_of(shape) == "sphere" else shape.p1
     return np.asarray(p0), np.asarray(p1)
 
 
@@ -156,15 +160,15 @@ def snapshots(runs: dict, robot, out: Path, title: str, place):
             obs = [(ob, ob.at(run.t[i])) for ob in run.obstacles]
             scenes.append((r * cols + c + 1, name, run, label, i, arm, obs))
     pts = [p for *_, arm, obs in scenes for p in
-           [e for _, s in arm for e in _ends(s)] + [np.asarray(x) for _, (p0, p1, *_r) in obs for x in (p0, p1)]]
+           [e for _, s in arm for e in ends(s)] + [np.asarray(x) for _, (p0, p1, *_r) in obs for x in (p0, p1)]]
     pts = np.array(pts)
     centre = 0.5 * (pts.min(0) + pts.max(0))
     half = 0.5 * (pts.max(0) - pts.min(0)).max() + 0.2
     for cell, name, run, label, i, arm, obs in scenes:
         a = fig.add_subplot(len(rows), cols, cell, projection="3d")
         for pname, s in arm:
-            p0, p1 = _ends(s)
-            _surface(a, _kind(s), p0, p1, s.radius, BASE if pname.startswith("base") else ARM, 1.0)
+            p0, p1 = ends(s)
+            _surface(a, kind_of(s), p0, p1, s.radius, BASE if pname.startswith("base") else ARM, 1.0)
         for ob, (p0, p1, *_r) in obs:
             p0, p1 = np.asarray(p0), np.asarray(p1)
             _surface(a, ob.kind, p0, p1, ob.radius, OBSTACLE, 0.9)
@@ -183,17 +187,14 @@ def snapshots(runs: dict, robot, out: Path, title: str, place):
     return save(fig, out)
 
 
-def _shape_of(name, arm, obs):
-    """The shape called `name`: an arm primitive or an obstacle (its real surface)."""
-    from .geometry import Capsule, Cylinder, Sphere
+def shape_named(name, arm, obs, t):
+    """The shape called `name` at t: an arm primitive or an obstacle (its real surface)."""
     for n, s in arm:
         if n == name:
             return s
-    for ob, (p0, p1, *_r) in obs:
+    for ob, _ in obs:
         if ob.name == name:
-            if ob.kind == "sphere":
-                return Sphere(p0, ob.radius)
-            return (Cylinder if ob.kind == "cylinder" else Capsule)(p0, p1, ob.radius)
+            return ob.shape(t)
     return None
 
 
@@ -202,7 +203,7 @@ def _closest_line(a, run, i, arm, obs):
     k = int(run.log["pair_min"][i])
     if not 0 <= k < len(run.pairs):
         return
-    sa, sb = (_shape_of(n, arm, obs) for n in run.pairs[k])
+    sa, sb = (shape_named(n, arm, obs, run.t[i]) for n in run.pairs[k])
     if sa is None or sb is None:
         return
     _, pa, pb = closest(sa, sb)

@@ -1,8 +1,11 @@
 """Scenarios a user can run: `rdm simulate NAME [--out DIR] [--robot ROBOT]`.
 
-NAME is one of the scenario files in this directory (table5-3, self-motion, impedance-step,
-surface-cleaning) or the path of a scenario YAML file of your own (see runtime/config.py). DIR
-(default runs/NAME/) receives summary.json, one log per variant (log_<variant>.npz) and the PNG plot.
+NAME is one of the scenario files in this directory (`available()`: table5-3, self-motion,
+impedance-step, surface-cleaning, and the Chapter 3 experiments ch3-*) or the path of a scenario YAML
+file of your own. A file's `kind` selects its runner: absent, the AHIC simulation (runtime/config.py);
+`configuration-control`, the kinematic configuration-control experiments of Chapter 3
+(runtime/scenarios/ch3.py). DIR (default runs/NAME/) receives summary.json, one log per variant
+(log_<variant>.npz) and the PNG plots (ch3: also the 3-D snapshots and replay.html).
 A run that faults (the plant diverged, a joint hit its hard limit, the sensor overloaded) still
 writes them all, then raises rdm.errors.RdmFault: `rdm simulate` exits with status 3.
 """
@@ -128,13 +131,23 @@ def run_scenario(name: str, out=None, robot="rediestro", quiet: bool = False, fo
     still writes everything, then raises rdm.errors.RdmFault naming the variant, the time and what
     went wrong (the first non-finite quantity when the plant diverged)."""
     import rdm
+    from rdm import yamlsafe
 
-    from ..config import load_scenario
+    from ..config import parse_scenario
     from ..loop import Simulation
+    from . import ch3
     started = time.perf_counter()
     path = resolve(name)
     rob = robot if hasattr(robot, "forward_kinematics") else rdm.load(robot, force=force)
-    scenario = load_scenario(path, rob.dof)
+    doc = yamlsafe.load(path)
+    if not isinstance(doc.data, dict):
+        raise RdmInputError("document", "expected a mapping (scenario: ..., task: ..., ...)", str(path))
+    if "kind" in doc.data:
+        if doc.data["kind"] != ch3.KIND:
+            doc.fail(("kind",), f"unknown scenario kind {doc.data['kind']!r} (known: {ch3.KIND}; "
+                                "no kind: an AHIC scenario)")
+        return ch3.run_scenario(doc, out, rob, quiet, started)
+    scenario = parse_scenario(doc, rob.dof, path.parent)
     sims = [Simulation(rob, cfg) for cfg in scenario.runs]        # a refused robot: before anything is written
     out = output_dir(out if out is not None else Path("runs") / scenario.name)
     results = [sim.run() for sim in sims]
