@@ -81,22 +81,51 @@ def step_set(rec: Recorded) -> tuple:
     return make([KIND[p.kind] for p in cc.prims], prims, [KIND[o.kind] for o in cc.obstacles], obs, cc.self_pairs)
 
 
+def _bounding(rows, kinds):
+    """ca.c's bounding spheres (axis midpoint; radius to the farthest surface point): centres, radii."""
+    h = 0.5 * np.linalg.norm(rows[..., 3:6] - rows[..., :3], axis=-1)
+    r = rows[..., 6]
+    return 0.5 * (rows[..., :3] + rows[..., 3:6]), np.where(np.asarray(kinds) == 2, np.hypot(h, r), h + r)
+
+
+def near_set(rec: Recorded, step: tuple) -> tuple:
+    """The cylinder-cylinder pairs the recorded steps evaluate exactly (ca.c's first pass: bounding-sphere
+    lower bound inside the pair's margin), POOL of them taken evenly, as a one-pair set: what the CA
+    step's geo_closest calls cost, apart from the far pairs the cull skips."""
+    from .coal_cpp import POOL
+    ka, kb, A, B, _ = step
+    S, cc = len(rec.run.t), rec.control
+    (ca, ra), (cb, rb) = _bounding(A[:S], ka), _bounding(B[:S], kb)
+    margin = np.array([ob.soi - ob.radius for ob in cc.obstacles for _ in cc.prims]
+                      + [cc.settings.self_margin] * len(cc.self_pairs))
+    near = (np.linalg.norm(cb - ca, axis=-1) - ra - rb < margin) & (ka == 2) & (kb == 2)
+    s, j = np.nonzero(near)
+    pick = np.linspace(0, len(s) - 1, POOL).round().astype(int)
+    return np.array([2]), np.array([2]), A[s[pick], j[pick]][:, None], B[s[pick], j[pick]][:, None], False
+
+
 def measure(rec: Recorded, repeats: int = 9, log=print) -> dict:
     """Median and p99 of ca_vel_step over the recorded steps (`repeats` passes; ca_time_step), and the same
-    with the obstacles and self pairs taken out of a copy of the controller (frames, main task, JLA, W_v,
-    solve only)."""
+    on two copies of the controller: with the rows switched off (every pair still evaluated as in the
+    run: ca.c measures the gaps either way) and with no obstacles and no self pairs (frames, main task,
+    JLA, W_v, solve only), so that pairs = no rows - no pairs and rows = full - no rows."""
     from runtime.avoidance import ConfigurationControl
     from rdm.build import CFLAGS
     cc, run = rec.control, rec.run
     qs, traj = run.log["q"], rec.traj[:len(run.t)]
+    norows = ConfigurationControl(rec.robot, cc.settings, cc.obstacles)
+    norows.c.avoid_obstacles = norows.c.self_collision = 0
     bare = ConfigurationControl(rec.robot, cc.settings, ())
     bare.c.nself = 0
-    full = np.concatenate([cc.time_step(qs, traj) for _ in range(repeats)])
-    none = np.concatenate([bare.time_step(qs, traj) for _ in range(repeats)])
+    full, rowless, none = ([], [], [])
+    for _ in range(repeats):            # interleaved, so that a disturbance hits all three alike
+        for c, acc in ((cc, full), (norows, rowless), (bare, none)):
+            acc.append(c.time_step(qs, traj))
+    full, rowless, none = (np.concatenate(x) for x in (full, rowless, none))
     n_active = run.log["n_active"]
     out = {"setup": describe(), "flags": " ".join(CFLAGS), "steps": len(run.t), "repeats": repeats,
            "timed": int(full.size), "median_us": float(np.median(full)), "p99_us": float(np.percentile(full, 99)),
-           "no_pairs_median_us": float(np.median(none)), "no_pairs_p99_us": float(np.percentile(none, 99)),
+           "no_rows_median_us": float(np.median(rowless)), "no_pairs_median_us": float(np.median(none)), "no_pairs_p99_us": float(np.percentile(none, 99)),
            "active_steps": int(np.sum(n_active > 0)), "rows_mean": float(n_active.mean()),
            "rows_max": int(n_active.max()), "gap_min": float(run.log["gap_min"].min()),
            "overlap_steps": int(np.sum(run.log["n_overlap"] > 0)), "pairs": len(cc.pairs),

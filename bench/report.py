@@ -381,6 +381,9 @@ def pairs_section(R):
            "coal: `coal::distance` with the default request (GJK/EPA tolerance 1e-6); *functor*: a prebuilt "
            "`coal::ComputeDistance` per pair (coal's fastest path); *tight*: the functor at tolerance 1e-9 "
            "(ours is exact for sphere/capsule pairs and sphere-cylinder, GJK to a 1e-13 relative gap otherwise). "
+           "*rediestro-step*: all the pairs of one collision-avoidance step at the recorded steps of the next "
+           "section (no cull); *rediestro-near*: the cylinder-cylinder pairs among them that the step's "
+           "bounding-sphere cull lets through to `geo_closest` (the ones the step pays for). "
            f"Ratio = the faster of coal's two default-tolerance paths / ours (`{P['flags']}`); target ≥ {PAIR_TARGET:g}×.", "",
            "| pairs | per call | ours ns | ours native ns | coal::distance ns | coal functor ns | coal tight ns "
            "| ratio | target | met? | max abs Δd (tight, default) | in collision? differs |",
@@ -439,13 +442,18 @@ def avoidance_section(R):
             f"{A['no_pairs_median_us']:.2f} | {A['no_pairs_p99_us']:.2f} | — | — |"]
     if fr:
         out.append(f"| in it, the frames: `link_frames` alone (C harness above, `-O3 -march=native`) | {fr / 1000:.3f} | — | — | — |")
-    out.append(f"| difference: the pairs (bounding-sphere cull, geo_closest where it can matter) and their rows | "
-               f"{A['median_us'] - A['no_pairs_median_us']:.2f} | — | — | — |")
+    out += [f"| pairs: the step with the rows switched off (pairs still evaluated) − the step without pairs | "
+            f"{A['no_rows_median_us'] - A['no_pairs_median_us']:.2f} | — | — | — |",
+            f"| rows: the step − the step with the rows switched off | {A['median_us'] - A['no_rows_median_us']:.2f} "
+            "| — | — | — |"]
     P = R.get("pairs", {}).get("timing", {})
-    allp = _t(P, "rdm:rediestro-step")
+    allp, near = _t(P, "rdm:rediestro-step"), _t(P, "rdm:rediestro-near")
     if allp:
         out.append(f"| for scale: all {A['pairs']} pairs of a step by geo_closest, no cull (pairs section) | "
                    f"{allp / 1000:.2f} | — | — | — |")
+    if near:
+        out.append(f"| for scale: one cylinder-cylinder pair the cull lets through (`rediestro-near`, pairs section) | "
+                   f"{near / 1000:.2f} | — | — | — |")
     out += ["", f"Target met: {_yes(A['median_us'] <= CA_TARGET_US)}.{_separately(A)}", ""]
     return out
 

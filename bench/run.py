@@ -241,7 +241,8 @@ def pieces(R: dict, names, repeats: int, target_us: float, rounds: int):
         log("collision avoidance: recording the REDIESTRO run of bench/avoidance.py")
         try:
             rec = avoidance.record()
-            step = {"rediestro-step": avoidance.step_set(rec)}
+            st = avoidance.step_set(rec)
+            step = {"rediestro-step": st, "rediestro-near": avoidance.near_set(rec, st)}
         except Exception as e:  # noqa: BLE001  (another component: report, do not fail the benchmark)
             rec, err = None, f"{type(e).__name__}: {e}"
             log(f"no collision-avoidance run: {err}")
