@@ -81,25 +81,29 @@ def step_set(rec: Recorded) -> tuple:
     return make([KIND[p.kind] for p in cc.prims], prims, [KIND[o.kind] for o in cc.obstacles], obs, cc.self_pairs)
 
 
-def _bounding(rows, kinds):
-    """ca.c's bounding spheres (axis midpoint; radius to the farthest surface point): centres, radii."""
-    h = 0.5 * np.linalg.norm(rows[..., 3:6] - rows[..., :3], axis=-1)
-    r = rows[..., 6]
-    return 0.5 * (rows[..., :3] + rows[..., 3:6]), np.where(np.asarray(kinds) == 2, np.hypot(h, r), h + r)
+def evaluated(rec: Recorded, step: tuple) -> np.ndarray:
+    """(S, pairs) bool: the pairs ca.c evaluated by geo_closest at each recorded step, read back from the
+    C (ca_rows at the step's (t, q): its gap[] holds the exact distance of an evaluated pair and a lower
+    bound of the others, so the evaluated ones are those whose gap equals the exact distance)."""
+    from runtime.geometry import closest_arrays
+    ka, kb, A, B, _ = step
+    cc, run = rec.control, rec.run
+    S, M = len(run.t), len(ka)
+    exact, _ = closest_arrays(np.tile(ka, S), A[:S].reshape(-1, 7), np.tile(kb, S), B[:S].reshape(-1, 7))
+    gaps = np.empty((S, M))
+    for k, (t, q) in enumerate(zip(run.t, run.log["q"])):
+        cc.rows(t, q)
+        gaps[k] = list(cc.c.gap)[:M]
+    return gaps == exact[:, 0].reshape(S, M)
 
 
 def near_set(rec: Recorded, step: tuple) -> tuple:
-    """The cylinder-cylinder pairs the recorded steps evaluate exactly (ca.c's first pass: bounding-sphere
-    lower bound inside the pair's margin), POOL of them taken evenly, as a one-pair set: what the CA
-    step's geo_closest calls cost, apart from the far pairs the cull skips."""
+    """The cylinder-cylinder pairs the recorded steps evaluate by geo_closest (`evaluated`: those the
+    step's cull lets through), POOL of them taken evenly, as a one-pair set: what the CA step's
+    geo_closest calls cost, apart from the far pairs the cull skips."""
     from .coal_cpp import POOL
     ka, kb, A, B, _ = step
-    S, cc = len(rec.run.t), rec.control
-    (ca, ra), (cb, rb) = _bounding(A[:S], ka), _bounding(B[:S], kb)
-    margin = np.array([ob.soi - ob.radius for ob in cc.obstacles for _ in cc.prims]
-                      + [cc.settings.self_margin] * len(cc.self_pairs))
-    near = (np.linalg.norm(cb - ca, axis=-1) - ra - rb < margin) & (ka == 2) & (kb == 2)
-    s, j = np.nonzero(near)
+    s, j = np.nonzero(evaluated(rec, step) & (ka == 2) & (kb == 2))
     pick = np.linspace(0, len(s) - 1, POOL).round().astype(int)
     return np.array([2]), np.array([2]), A[s[pick], j[pick]][:, None], B[s[pick], j[pick]][:, None], False
 

@@ -382,8 +382,8 @@ def pairs_section(R):
            "`coal::ComputeDistance` per pair (coal's fastest path); *tight*: the functor at tolerance 1e-9 "
            "(ours is exact for sphere/capsule pairs and sphere-cylinder, GJK to a 1e-13 relative gap otherwise). "
            "*rediestro-step*: all the pairs of one collision-avoidance step at the recorded steps of the next "
-           "section (no cull); *rediestro-near*: the cylinder-cylinder pairs among them that the step's "
-           "bounding-sphere cull lets through to `geo_closest` (the ones the step pays for). "
+           "section (no cull); *rediestro-near*: the cylinder-cylinder pairs among them that the step's cull "
+           "lets through to `geo_closest` (read back from ca.c: the ones the step pays for). "
            f"Ratio = the faster of coal's two default-tolerance paths / ours (`{P['flags']}`); target ≥ {PAIR_TARGET:g}×.", "",
            "| pairs | per call | ours ns | ours native ns | coal::distance ns | coal functor ns | coal tight ns "
            "| ratio | target | met? | max abs Δd (tight, default) | in collision? differs |",

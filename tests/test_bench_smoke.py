@@ -202,10 +202,15 @@ def test_avoidance_step_times_the_pairs_the_loop_checks(tmp_path):
     assert np.allclose(d.min(axis=1), run.log["gap_min"], rtol=0, atol=1e-12)
     for k in range(len(rec.control.obstacles)):
         assert np.allclose(d[:, k * P:(k + 1) * P].min(axis=1), run.log["gap_obstacle"][:, k], rtol=0, atol=1e-12)
+    ev = avoidance.evaluated(rec, (ka, kb, A, B, shared))   # the pairs the C evaluated: the minima among them
+    assert ev[np.arange(S), run.log["pair_min"]].all() and 0 < ev.sum() < ev.size
+    nka, nkb, nA, nB, nshared = avoidance.near_set(rec, (ka, kb, A, B, shared))
+    assert nA.shape == (harness.POOL, 1, 7) and not nshared and list(nka) == list(nkb) == [2]
     pytest.importorskip("coal")
-    sets = {"rediestro-step": (ka, kb, A, B, shared)}
+    sets = {"rediestro-step": (ka, kb, A, B, shared), "rediestro-near": (nka, nkb, nA, nB, nshared)}
     chk = coal_cpp.check(coal_cpp.Build().wait(), coal_cpp.build_ours(), coal_cpp.write_sets(sets, tmp_path), sets)
-    t = chk["rediestro-step"]["coal_tight"]
-    assert t["max_abs_diff_separated"] < 1e-6 and t["collision_answer_differs"] == 0, t
+    for r in chk.values():
+        t = r["coal_tight"]
+        assert t["max_abs_diff_separated"] < 1e-6 and t["collision_answer_differs"] == 0, t
     m = avoidance.measure(rec, repeats=1, log=lambda _: None)
     assert m["timed"] == S and 0 < m["no_pairs_median_us"] and 0 < m["median_us"] and m["pairs"] == M
