@@ -21,6 +21,10 @@ a bad file gets a one-line `RdmInputError` naming the line and the field.
                  kv: 20 | [6], lambda: 10 (original: 0), wp: 1000 | [3], wo: 100 | [3], wv: 1 | [n],
                  friction_compensation: false,
                  jla: {enabled, margin_deg, buffer_deg, w0, kp, kv}, dt_max_s: 0.05}
+    obstacles: [...]                   # runtime.obstacles' list, lengths in m here (SI like this file)
+    avoidance: {<runtime.avoidance.Settings field>: value, ...}    # SI; with obstacles default Settings()
+                                       # the collision rows (ca_rows, level 1) enter the RR; Settings'
+                                       # avoidance/self_collision false: those gaps only measured
     variants: {name: {overrides of the keys above}, ...}   # default: one variant 'default'
     plot: force | self-motion | impedance | surface
     ideal: false                       # also compute the ideal 1-DOF impedance response
@@ -51,7 +55,7 @@ from .layout import LIMITS
 from .yamlio import Fields
 
 TOP = {"scenario", "description", "task", "duration_s", "initial", "cframe", "environment", "plant", "sensor",
-       "controller", "variants", "plot", "ideal", "seed"}
+       "controller", "obstacles", "avoidance", "variants", "plot", "ideal", "seed"}
 OVERRIDABLE = TOP - {"scenario", "description", "variants", "plot"}
 PLOTS = ("force", "self-motion", "impedance", "surface")
 DEG = math.pi / 180.0
@@ -104,6 +108,8 @@ class RunConfig:
     seed: int
     source: str = ""
     extra: dict = field(default_factory=dict)
+    obstacles: tuple = ()     # runtime.obstacles.Obstacle
+    avoidance: object = None  # runtime.avoidance.Settings, or None: no collision model in the loop
 
 
 @dataclass
@@ -246,8 +252,35 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
     _check_cost(top, co, pl, duration, ctrl, plant)
     seed = int(top.number("seed", 1.0, minimum=0.0, integer=True))
     ideal = top.boolean("ideal", False)
+    obstacles = obstacle_list(doc, top)
     return RunConfig(vname, task, duration, q0, qd0, cframe, surface, sframe, external, plant, sensor, ctrl,
-                     ideal, seed, doc.source)
+                     ideal, seed, doc.source, obstacles=obstacles, avoidance=_avoidance(doc, top, dof, obstacles))
+
+
+def obstacle_list(doc: yamlsafe.Document, top: Fields) -> tuple:
+    """The `obstacles:` list (runtime.obstacles.parse, lengths in m like the rest of this format)."""
+    if not top.has("obstacles"):
+        return ()
+    from .obstacles import parse
+    return parse(top.obj["obstacles"], doc.source, length_unit=1.0, doc=doc)
+
+
+def _avoidance(doc: yamlsafe.Document, top: Fields, dof: int, obstacles: tuple):
+    """runtime.avoidance.Settings of the `avoidance:` section (its keys are the Settings field names,
+    SI), checked here so that a bad value names its line; None without the section and obstacles."""
+    if not top.has("avoidance") and not obstacles:
+        return None
+    from .avoidance import Settings
+    top.sub("avoidance")                                  # a mapping
+    try:
+        settings = Settings.parse(top.obj.get("avoidance"), doc.source)
+        settings.checked(dof, [-1e300] * dof, [1e300] * dof, doc.source)     # the robot's limits: later
+        return settings
+    except RdmInputError as e:
+        bad = e
+    except TypeError as e:                                # a value the dataclass cannot take
+        bad = RdmInputError("avoidance", str(e))
+    doc.fail(tuple(bad.field.split(".")), bad.problem)
 
 
 def _check_cost(top: Fields, co: Fields, pl: Fields, duration: float, ctrl: dict, plant: dict):

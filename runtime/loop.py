@@ -124,6 +124,17 @@ def run_log(core, s, tk, cols: dict, width: int) -> tuple[dict, int, float]:
     return {k: log[:, v] for k, v in cols.items()}, nrows, wall
 
 
+def collision_summary(res) -> dict:
+    """summary.json's collision fields of a run with a collision model (the log's gap_min column):
+    min_distance_m over all checked pairs and instants (< 0: overlap), collision_steps (instants with
+    an overlap), max_active_rows; {} without one."""
+    gap = res.log.get("gap_min")
+    if gap is None or not len(gap) or not np.isfinite(gap).any():
+        return {}
+    return {"min_distance_m": float(np.nanmin(gap)), "collision_steps": int(np.sum(gap < 0.0)),
+            "max_active_rows": int(res.log["n_active"].max())}
+
+
 def fault_text(ffi, s) -> str | None:
     """The run's first fault as one line, None without one."""
     if not s.fault:
@@ -171,6 +182,14 @@ class Simulation:
         s.jl_lo, s.jl_hi = list(lo + jl["margin"]), list(hi - jl["margin"])     # an infinite limit stays one
         s.jl_buf, s.jl_w0, s.jl_kp, s.jl_kv = jl["buffer"], jl["w0"], jl["kp"], jl["kv"]
         s.dt_max = ctrl["dt_max_s"]
+        self.avoidance = None
+        if cfg.avoidance is not None:          # collision rows (ca_rows, level 1) in the RR
+            from .avoidance import ConfigurationControl
+            self.avoidance = ConfigurationControl(robot, cfg.avoidance, cfg.obstacles, cfg.source)
+            if self.avoidance.ffi is not ffi:
+                raise RdmInputError("avoidance", "collision avoidance runs in the default build only (no cflags)",
+                                    cfg.source)
+            s.ca = self.avoidance.c
         if cfg.surface is not None:
             sf = cfg.surface
             pt, nn = (C.point_to_base(sf.point), C.to_base(sf.normal)) if cfg.surface_frame == "C" else (sf.point, sf.normal)

@@ -185,14 +185,14 @@ def test_friction_compensation_adds_coulomb_and_viscous_friction_of_the_robot_fi
 
 
 def test_jla_weight_is_the_cosine_buffer(red):
-    """(2.4.4): 0 outside the buffers, w0/4 (1 + cos(pi d / buffer)) inside, w0/2 at and past the limit."""
+    """(2.4.4): 0 outside the buffers, w0/4 (1 + cos(pi d / buffer)) inside, w0/2 at and past the limit;
+    ca_jla_weight (ca.c) is the one weight of the RR's JLA and of the velocity-level JLA."""
     sim = Simulation(red, load("table5-3", red).runs[1])
-    s, ffi, lib = sim.s, sim.core.ffi, sim.core.lib
-    s.jl_lo, s.jl_hi, s.jl_buf, s.jl_w0 = [-1.0] * 7, [1.0] * 7, 0.1, 80.0
+    ffi, lib = sim.core.ffi, sim.core.lib
     qlim = ffi.new("double *")
     for q, w, lim in ((0.0, 0.0, None), (1.0, 40.0, 1.0), (1.3, 40.0, 1.0), (0.95, 20.0, 1.0),
                       (0.975, 20 * (1 + math.cos(math.pi / 4)), 1.0), (-0.95, 20.0, -1.0), (-2.0, 40.0, -1.0)):
-        assert lib.rt_jla_weight(s, 3, q, qlim) == pytest.approx(w, abs=1e-12)
+        assert lib.ca_jla_weight(-1.0, 1.0, 0.1, 80.0, q, qlim) == pytest.approx(w, abs=1e-12)
         assert lim is None or qlim[0] == lim
 
 
@@ -236,7 +236,7 @@ def test_rt_c_is_warning_free_c99(red, tmp_path):
     cc = shutil.which("gcc") or shutil.which("cc")
     if cc is None:
         pytest.skip("no C compiler")
-    for f in ("rt.c", "rt_api.h"):
+    for f in ("rt.c", *core.HEADERS):
         shutil.copyfile(core.CSRC / f, tmp_path / f)
     for f in (f"{red.name}.h",):
         shutil.copyfile(Path(red.directory) / f, tmp_path / f)

@@ -6,7 +6,7 @@
  * implementation of what the loop runs:
  *   TG            rt_tg_eval                          (5.2.1, A.2.2.1, Appendix C)
  *   AHIC + ERC    ahic_modified, ahic_original        (5.2.2-5.2.3, Table 5-2, Figures 5.1/5.22)
- *   RR + JLA      rr_solve, rt_jla_weight, rt_chol_solve  (5.2.4-5.2.7, 5.4.3, 2.4.4)
+ *   RR + JLA + CA rr_solve (+ ca_jla_weight, ca_rows of ca.c), rt_chol_solve (5.2.4-5.2.7, 5.4.3, 2.4.4)
  *   joint PID     joint_pid, joint_reference              (Sec. 3.4, Appendix D; mode 2)
  *   ID            inverse_dynamics                    (5.2.13-5.2.15)
  *   plant         rt_plant_accel, rk4_step, rt_contact_wrench, rt_actuate, rt_encode (5.4.1, Tables B-5/B-6)
@@ -22,6 +22,7 @@
 #include <time.h>
 #include "rt_cfg.h"
 #include "rt_api.h"
+#include "ca.h"
 
 #define N RT_N
 #define RT_PI 3.14159265358979323846
@@ -389,33 +390,17 @@ static void ahic_original(rt_sim *s, const task_state *x, const desired_motion *
     memcpy(s->Rt, x->Rct, sizeof s->Rt);
 }
 
-/* JLA weight of joint i at q (2.4.4): w0/4 (1 + cos(pi d / buffer)) at distance d inside the buffer of
- * its nearer soft limit, w0/2 past it, 0 outside the buffers; *qlim receives that limit q_m. */
-double rt_jla_weight(const rt_sim *s, int i, double q, double *qlim)
-{
-    double d;
-    if (q > s->jl_hi[i] - s->jl_buf) {
-        *qlim = s->jl_hi[i];
-        d = s->jl_hi[i] - q;
-    } else if (q < s->jl_lo[i] + s->jl_buf) {
-        *qlim = s->jl_lo[i];
-        d = q - s->jl_lo[i];
-    } else {
-        *qlim = q;
-        return 0.0;
-    }
-    return d < 0.0 ? 0.5 * s->jl_w0 : 0.25 * s->jl_w0 * (1.0 + cos(RT_PI * d / s->jl_buf));
-}
-
 /* RR at the acceleration level (5.2.4 with the velocity damping of 5.4.3), all in base axes:
  *   A = Jp^T Wp Jp + Jo^T Wo Jo + Wv + Wc,
  *   b = Jp^T Wp (Pdd^r - Jp_dot qd) + Jo^T Wo (wd^r - Jo_dot qd) - lambda Wv qd + Wc Zdd^t,
  * the products by the generated rr_products (A.2.2.3), a disabled subtask's weights zero; JLA as an
- * inequality task with J_c = e_i (2.4.3), the cosine buffer weight (2.4.4) and
- * Zdd_i^t = -Kv qd_i - Kp (q_i - q_m) (5.2.5); qdd^t = A^-1 b by Cholesky (5.2.6, 5.2.7).
- * Returns 0, or -1 if A is not positive definite. */
-static int rr_solve(const rt_sim *s, const task_state *x, const double *g, const double *qm, const double *qdm,
-                    const double *Ar, const double *Or, double *qdd)
+ * inequality task with J_c = e_i (2.4.3), the cosine buffer weight (2.4.4, ca_jla_weight, the one of the
+ * velocity-level configuration control) and Zdd_i^t = -Kv qd_i - Kp (q_i - q_m) (5.2.5); the active
+ * collision rows of ca_rows (level 1: J_c qdd ~ target, 3.3.15, THESIS-SPEC A.7) as further additional
+ * tasks, A += w_r J_r^T J_r, b += w_r J_r^T target_r; qdd^t = A^-1 b by Cholesky (5.2.6, 5.2.7).
+ * Returns 0, -1 if A is not positive definite, -2 if ca_rows failed (message in s->ca->msg). */
+static int rr_solve(const rt_sim *s, double t, const task_state *x, const double *g, const double *qm,
+                    const double *qdm, const double *Ar, const double *Or, double *qdd)
 {
     double A[N * N], tmp[3], xp[3], xo[3], wpe[3], woe[3];
     int i;
@@ -434,11 +419,24 @@ static int rr_solve(const rt_sim *s, const task_state *x, const double *g, const
     }
     if (s->jla)
         for (i = 0; i < N; i++) {
-            double qlim, wc = rt_jla_weight(s, i, qm[i], &qlim);
+            double qlim, wc = ca_jla_weight(s->jl_lo[i], s->jl_hi[i], s->jl_buf, s->jl_w0, qm[i], &qlim);
             if (wc == 0.0) continue;
             A[i * N + i] += wc;
             qdd[i] += wc * (-s->jl_kv * qdm[i] - s->jl_kp * (qm[i] - qlim));
         }
+    if (s->ca) {
+        double Jr[CA_MAX_ROWS * N], w[CA_MAX_ROWS], z[CA_MAX_ROWS];
+        int r, j, nr = ca_rows(s->ca, t, qm, qdm, 1, Jr, w, z);
+        if (nr < 0) return -2;
+        for (r = 0; r < nr; r++) {
+            const double *Jc = Jr + r * N;
+            for (i = 0; i < N; i++) {
+                double wj = w[r] * Jc[i];
+                qdd[i] += wj * z[r];
+                for (j = 0; j < N; j++) A[i * N + j] += wj * Jc[j];
+            }
+        }
+    }
     return rt_chol_solve(A, N, qdd);
 }
 
@@ -511,12 +509,14 @@ static void joint_pid(rt_sim *s, double t, double dt, const double *qm, const do
  * non-finite is treated as 0, i.e. the integrators hold); qm, qdm: measured joint angles and rates;
  * wt: measured wrench [f; n] exerted by the robot on the environment, tool axes {T}.
  * Modes 0/1: the AHIC; mode 2: the joint PID (its desired pose logged is that of q_ref).
- * Writes the torque command and returns 0, or -1 if the RR matrix is not positive definite. */
+ * Writes the torque command and returns 0, -1 if the RR matrix is not positive definite, or -2 if the
+ * collision rows failed (rr_solve). */
 int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double *qdm, const double *wt, double *tau)
 {
     task_state x;
     desired_motion d;
     double Ar[3], Or[3], qdd[N];
+    int rc;
     dt = measured_period(s, dt);
     measured_task_state(s, qm, qdm, wt, &x);
     if (!s->c_init) {            /* the target trajectory starts at the measured pose, at rest */
@@ -545,7 +545,8 @@ int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double 
             ahic_modified(s, dt, &x, &d, Ar, Or);
         else
             ahic_original(s, &x, &d, Ar, Or);
-        if (rr_solve(s, &x, d.seg, qm, qdm, Ar, Or, qdd) != 0) return -1;
+        rc = rr_solve(s, t, &x, d.seg, qm, qdm, Ar, Or, qdd);
+        if (rc != 0) return rc;
         inverse_dynamics(s, qm, qdm, qdd, x.fb, tau);
         memcpy(s->c_qdd, qdd, sizeof s->c_qdd);
         memcpy(s->c_qref, qm, sizeof s->c_qref);
@@ -907,7 +908,12 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
                 }
         if (!s->fault) {
             rc = rt_ctrl_step(s, t, k > 0 ? t - tk[k - 1] : 0.0, qm, qdm, wt, tau);
-            if (rc != 0) set_fault(s, 7, t, "redundancy-resolution matrix not positive definite");
+            if (rc == -2) {
+                char b[sizeof s->msg];
+                snprintf(b, sizeof b, "collision avoidance: %.200s", s->ca->msg);
+                set_fault(s, 11, t, b);
+            } else if (rc != 0)
+                set_fault(s, 7, t, "redundancy-resolution matrix not positive definite");
             else
                 for (i = 0; i < N; i++)
                     if (!is_finite(tau[i])) {
@@ -938,6 +944,8 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
         row[LG_t] = t;
         row[LG_seg] = s->c_seg;
         row[LG_nstuck] = nst;
+        row[LG_gap_min] = s->ca ? s->ca->gap_min : NAN;
+        row[LG_n_active] = s->ca ? s->ca->n_active : 0;
         for (i = 0; i < N; i++) {
             row[LG_q + i] = s->q[i];
             row[LG_qd + i] = s->qd[i];

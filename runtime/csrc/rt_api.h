@@ -40,7 +40,12 @@ enum rt_jref_layout { JR_t = 0, JR_q = 1, JR_qd = 1 + RT_N, JR_WIDTH = 1 + 2 * R
 
 /* One log row per controller instant; rt_run writes it, Python names the columns after these
  * enumerators (without LG_). Scalars, then vectors (each up to the next enumerator). */
-enum rt_log_scalars { LG_t, LG_seg, LG_nstuck, LG_SCALARS };
+enum rt_log_scalars {
+    LG_t, LG_seg, LG_nstuck,
+    LG_gap_min,                 /* minimum gap over the checked collision pairs [m] (NaN without CA) */
+    LG_n_active,                /* active collision rows in the RR */
+    LG_SCALARS
+};
 enum rt_log_vectors {
     LG_q = LG_SCALARS,          /* joint angles of the plant */
     LG_qd = LG_q + RT_N,        /* joint rates of the plant */
@@ -85,6 +90,7 @@ typedef struct rt_sim {
     double fc_coul[RT_N], fc_visc[RT_N], fc_vdead;
     int jla;                    /* joint-limit avoidance (2.4.1.3, 5.2.5) */
     double jl_lo[RT_N], jl_hi[RT_N], jl_buf, jl_w0, jl_kp, jl_kv;
+    struct ca_sim *ca;          /* collision-avoidance rows in the RR (ca_rows, level 1), NULL: none */
     double dt_max;              /* longest period the integrators accept (E.2.1) */
     /* joint PID (mode 2, Appendix D): njref rows of JR_WIDTH doubles (enum rt_jref_layout), gains,
      * anti-windup bound |Ki I| <= pid_imax [N m]; pid_vref 1: D term on qd_ref - qdm, 0: on -qdm */
@@ -141,7 +147,6 @@ void rt_orient_err(const double *A, const double *B, double *e);
 void rt_expso3(const double *phi, double *R);
 void rt_orthonormalise(double *R);
 int rt_chol_solve(double *A, int m, double *b);
-double rt_jla_weight(const rt_sim *s, int i, double q, double *qlim);
 void rt_contact_wrench(const rt_sim *s, double t, const double *p, const double *v, double *Fb);
 /* the loop */
 void rt_reset(rt_sim *s, double t0, const double *q0, const double *qd0);
