@@ -211,6 +211,35 @@ def place_primitives(robot, q) -> list:
     return out
 
 
+PAR_SIN0, PAR_SIN1 = 0.05, 0.1      # ca.c's CA_PAR_SIN0, CA_PAR_SIN1: the near-parallel band of sin nu
+
+
+def _axis(shape):
+    """Unit axis of a capsule or cylinder, None for a sphere."""
+    return None if isinstance(shape, Sphere) else (shape.p1 - shape.p0) / np.linalg.norm(shape.p1 - shape.p0)
+
+
+def parallel_blend(a, b) -> float:
+    """beta of ca.c's near-parallel rows: 1 for sin nu <= 0.05, 0 for sin nu >= 0.1, a cosine between
+    (0 if either is a sphere)."""
+    ea, eb = _axis(a), _axis(b)
+    if ea is None or eb is None:
+        return 0.0
+    sn = float(np.linalg.norm(np.cross(ea, eb)))
+    if sn <= PAR_SIN0:
+        return 1.0
+    return 0.0 if sn >= PAR_SIN1 else 0.5 * (1 + math.cos(math.pi * (sn - PAR_SIN0) / (PAR_SIN1 - PAR_SIN0)))
+
+
+def end_points(a, b) -> list:
+    """The four end rows' axis points (x_a, x_b): a's ends p0, p1 and their clamped projections on b's
+    axis, then b's ends and theirs on a's (thesis Fig 3.5: B_i, T_i; Q-22: B_j, T_j)."""
+    def onto(e, s):
+        d = s.p1 - s.p0
+        return s.p0 + min(1.0, max(0.0, (e - s.p0) @ d / (d @ d))) * d
+    return [(e, onto(e, b)) for e in (a.p0, a.p1)] + [(onto(e, a), e) for e in (b.p0, b.p1)]
+
+
 # ------------------------------------------------------------------ trajectories (one row per step)
 def _rot(K) -> np.ndarray:
     """exp of the angle-axis vector K (Rodrigues)."""
@@ -412,50 +441,65 @@ class ConfigurationControl:
                 yield i, None, shape, real, ob.soi - ob.radius, self.settings.avoidance, (ob, vel, acc)
 
     def reference_rows(self, t: float, q, qd=None, level: int = 0) -> dict:
-        """The rows of ca_rows written from the equations (§A.4, §A.7), every pair evaluated exactly:
-        {'J', 'w', 'target', 'gaps' (per pair), 'gap_min', 'pair_min', 'gap_obstacle', 'gap_self',
-        'n_active', 'n_overlap'}."""
-        s, robot = self.settings, self.robot
+        """The rows of ca_rows written from the equations (§A.4, §A.7, the near-parallel rows of ca.c),
+        every pair evaluated exactly: {'J', 'w', 'target', 'pair' (each row's pair index), 'kind' (each
+        row's: 'pair' or 'end0'..'end3'), 'points' (each row's axis/centre points (x_a, x_b)), 'gaps' (per
+        pair), 'gap_min', 'pair_min', 'gap_obstacle', 'gap_self', 'n_active', 'n_overlap'}."""
+        s = self.settings
         q = np.asarray(q, float)
         qd = np.zeros(self.n) if qd is None else np.asarray(qd, float)
-        shapes = place_primitives(robot, q)
+        shapes = place_primitives(self.robot, q)
         pairs = list(self._obstacle_pairs(t, shapes))
         pairs += [(i, j, shapes[i][1], shapes[j][1], s.self_margin, s.self_collision, None)
                   for i, j in self.self_pairs]
-        J, w, z, gaps = [], [], [], []
-        for i, j, a, b, margin, enabled, obstacle in pairs:
+        out = {"J": [], "w": [], "target": [], "pair": [], "kind": [], "points": []}
+        gaps = []
+        for p, (i, j, a, b, margin, enabled, obstacle) in enumerate(pairs):
             res = closest_full(a, b)
-            gap, u = res["distance"], res["direction"]
+            gap = res["distance"]
             gaps.append(gap)
             if not (enabled and gap < margin):
                 continue
-            ra, rb = self.prims[i].radius, (obstacle[0].radius if obstacle else self.prims[j].radius)
-            ca, cb = res["point_a"] - ra * u, res["point_b"] + rb * u      # the critical balls' centres
-            _, va, Ja, aa = self._point(q, qd, self.prims[i].body, ca)
-            if obstacle:
-                vb, ab, Jb = obstacle[1], obstacle[2], np.zeros((3, self.n))
-                vb_obs = vb
-            else:
-                _, vb, Jb, ab = self._point(q, qd, self.prims[j].body, cb)
-                vb_obs = np.zeros(3)
-            Jc = -u @ (Ja - Jb)                                           # (3.3.15), relative for SCA
-            zr = -u @ vb_obs + s.repulsion * (margin - gap)                # J_c qdot ~ Zdot_r
-            if level == 1:                                                # §A.7 on the ball centres
-                vrel, D = vb - va, gap + ra + rb
-                gd = u @ vrel
-                bias = u @ (ab - aa) + ((vrel @ vrel - gd ** 2) / D if D > 1e-9 else 0.0)
-                zr = -s.kv_ca * (gd - s.repulsion * (margin - gap)) - bias
-            J.append(Jc)
-            w.append(self._weight(gap, margin))
-            z.append(zr)
+            beta = parallel_blend(a, b)
+            candidates = [("pair", res["point_a"] - a.radius * res["direction"],
+                           res["point_b"] + b.radius * res["direction"], 1 - beta)] if beta < 1 else []
+            if beta > 0:
+                candidates += [(f"end{k}", *ends, beta / 2) for k, ends in enumerate(end_points(a, b))
+                               if np.linalg.norm(ends[1] - ends[0]) > 0]
+            for kind, xa, xb, scale in candidates:
+                u = (xb - xa) / np.linalg.norm(xb - xa) if kind != "pair" else res["direction"]
+                J, z = self._row(q, qd, level, i, j, obstacle, xa, xb, u, gap, margin)
+                for key, v in (("J", J), ("w", scale * self._weight(gap, margin)), ("target", z), ("pair", p),
+                               ("kind", kind), ("points", (xa, xb))):
+                    out[key].append(v)
         gaps = np.array(gaps)
         nobs, npr = len(self.obstacles), len(self.prims)
-        per = [gaps[k * npr:(k + 1) * npr].min() for k in range(nobs)]
         selfg = gaps[nobs * npr:]
-        return {"J": np.array(J).reshape(-1, self.n), "w": np.array(w), "target": np.array(z), "gaps": gaps,
-                "gap_min": gaps.min() if len(gaps) else 1e300, "pair_min": int(np.argmin(gaps)) if len(gaps) else -1,
-                "gap_obstacle": np.array(per), "gap_self": selfg.min() if len(selfg) else 1e300,
-                "n_active": len(J), "n_overlap": int(np.sum(gaps < 0))}
+        out.update(J=np.array(out["J"]).reshape(-1, self.n), w=np.array(out["w"]), target=np.array(out["target"]),
+                   gaps=gaps, gap_min=gaps.min() if len(gaps) else 1e300,
+                   pair_min=int(np.argmin(gaps)) if len(gaps) else -1,
+                   gap_obstacle=np.array([gaps[k * npr:(k + 1) * npr].min() for k in range(nobs)]),
+                   gap_self=selfg.min() if len(selfg) else 1e300, n_active=len(out["w"]),
+                   n_overlap=int(np.sum(gaps < 0)))
+        return out
+
+    def _row(self, q, qd, level, i, j, obstacle, xa, xb, u, gap, margin):
+        """(J_c, target) of a row between the material points now at xa (primitive i) and xb (primitive
+        j, or the obstacle): the critical balls' centres, u the direction a -> b."""
+        s = self.settings
+        _, va, Ja, aa = self._point(q, qd, self.prims[i].body, xa)
+        if obstacle:
+            vb, ab, Jb, vb_obs = obstacle[1], obstacle[2], np.zeros((3, self.n)), obstacle[1]
+        else:
+            _, vb, Jb, ab = self._point(q, qd, self.prims[j].body, xb)
+            vb_obs = np.zeros(3)
+        Jc = -u @ (Ja - Jb)                                           # (3.3.15), relative for SCA
+        if level == 0:                                                # J_c qdot ~ Zdot_r
+            return Jc, -u @ vb_obs + s.repulsion * (margin - gap)
+        vrel, D = vb - va, np.linalg.norm(xb - xa)                    # §A.7 on the ball centres
+        gd = u @ vrel
+        bias = u @ (ab - aa) + ((vrel @ vrel - gd ** 2) / D if D > 1e-9 else 0.0)
+        return Jc, -s.kv_ca * (gd - s.repulsion * (margin - gap)) - bias
 
     def _point(self, q, qd, body, p):
         """(p, pdot, J, Jdot qd) of the material point of `body` now at p (base axes)."""

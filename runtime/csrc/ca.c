@@ -14,12 +14,16 @@
  *   solve       ca_vel_step: (3.3.7-3.3.11) + JLA (2.4.4) + W_v (§A.3), Cholesky (rt_chol_solve)
  *   loop        ca_run: Euler q += dt qdot, one log row per step
  *
- * Near-parallel axes (§A.6, Fig 3.5): the thesis inhibits two points (one per end of the cylinder)
- * because its case analysis lets the critical point jump between the two ends as the axes turn
- * through parallel. geo_closest's critical points and direction are continuous through parallel
- * (geometry.c blends the parallel and non-parallel answers over a band of sin nu), so one row per pair
- * is continuous in q and is what we use: no second row, no jump in A(q) or b(q)
- * (tests/test_avoidance.py sweeps a link through parallel with a cylinder obstacle).
+ * Near-parallel axes (§A.6, Fig 3.5): as two axes turn through parallel, the critical point of two
+ * overlapping flat cylinders jumps from one end of their overlap to the other (geo_closest's distance
+ * is exact and its capsule answer is blended, but a rim contact found by GJK is not), so one row per
+ * pair would make A(q) and b(q) jump. The thesis' remedy, two rows, is kept and made continuous:
+ * for two primitives with axes, beta(sin nu) = 1 for sin nu <= CA_PAR_SIN0, 0 for sin nu >= CA_PAR_SIN1
+ * (the thesis reading's 0.1 [R]), a cosine between; the pair's row has weight (1 - beta) W_c and four
+ * end rows (each axis end of one to its clamped projection on the other's axis: the thesis' B_i, T_i
+ * and, Q-22, B_j, T_j) weight beta W_c / 2 each; W_c and the repulsion use the pair's gap. The end
+ * rows are continuous (clamped projections), the pair's row has weight 0 where it jumps.
+ * tests/test_avoidance.py sweeps a link through parallel with a cylinder obstacle.
  *
  * C99, no allocation, no globals. Units m, rad, s; every vector in base axes.
  */
@@ -38,6 +42,8 @@
 #define CA_PI 3.14159265358979323846
 #define CA_FAR 1e300            /* "no pair": the minimum over an empty set */
 #define CA_MIN_CORE 1e-9        /* m: core distance below which the curvature term of the bias is dropped */
+#define CA_PAR_SIN0 0.05        /* sin nu at or below which a pair's rows are its end rows only */
+#define CA_PAR_SIN1 0.1         /* sin nu at or above which a pair has its one row only */
 
 /* ca.h's array sizes are literals for cffi; they must be the enum ca_limits (a compile-time check). */
 typedef char ca_sizes_match[(sizeof(((ca_sim *)0)->prim) == CA_MAX_PRIMS * sizeof(ca_prim)
@@ -372,19 +378,20 @@ static double row_weight(const ca_sim *c, double gap, double m)
     return w > c->wc_max ? c->wc_max : (w > 0.0 ? w : 0.0);
 }
 
-/* Row r of pair p (§A.4, §A.7): J_c = -u^T (J^c_a(p_a) - J^c_b(p_b)) with u the unit critical direction
- * a -> b (J^c_b = 0 for an obstacle), so that d(gap)/dt = J_c qdot + u^T pdot_k.
+/* A row of pair p (§A.4, §A.7) from critical points p_a, p_b and direction u (g: the pair's, or an end
+ * row's), weight scale * W_c(gap), gap = the pair's: J_c = -u^T (J^c_a(p_a) - J^c_b(p_b)) with u the
+ * unit critical direction a -> b (J^c_b = 0 for an obstacle), so that d(gap)/dt = J_c qdot + u^T pdot_k.
  * Level 0: J_c qdot ~ Zdot_r = -u^T pdot_k + repulsion (m - gap): no approach (repulsion 0, the thesis'
  * "inhibit motion towards"), or a push back to the margin m.
  * Level 1: J_c qdd ~ -kv_ca (gapdot - repulsion (m - gap)) - bias, with the bias of §A.7 for the
  * distance between the two material "core" points c_a = p_a - r_a u, c_b = p_b + r_b u (the centres of
- * the critical balls; D = gap + r_a + r_b apart, direction u):
+ * the critical balls, D = |c_b - c_a| apart, direction u):
  *   gap'' = J_c qdd + u^T (a_b - a_a) + (|v_rel|^2 - gapdot^2) / D,  v_rel = v_b - v_a,  a_x = J-dot q-dot
  *   (the obstacle's acceleration for b an obstacle).
  * This is the exact second derivative for sphere-sphere pairs and for end-point features; where a
  * critical point slides along an axis it omits the (non-positive) sliding term. */
-static void add_row(const ca_sim *c, const frames *f, const scene *s, int p, const geo_result *g, double m,
-                    int level, double *J, double *w, double *target)
+static void add_row(const ca_sim *c, const frames *f, const scene *s, int p, const geo_result *g, double gap,
+                    double m, double scale, int level, double *J, double *w, double *target)
 {
     double ua[N], ub[N], zr, vo[3] = {0.0, 0.0, 0.0};
     int ia, ib, k;
@@ -397,8 +404,8 @@ static void add_row(const ca_sim *c, const frames *f, const scene *s, int p, con
         memcpy(vo, s->obs_v[-1 - ib], sizeof vo);
     }
     for (k = 0; k < N; k++) J[k] = -(ua[k] - ub[k]);
-    *w = row_weight(c, g->distance, m);
-    zr = -dot3(g->u, vo) + c->repulsion * (m - g->distance);
+    *w = scale * row_weight(c, gap, m);
+    zr = -dot3(g->u, vo) + c->repulsion * (m - gap);
     if (level == 0) {
         *target = zr;
         return;
@@ -420,11 +427,51 @@ static void add_row(const ca_sim *c, const frames *f, const scene *s, int p, con
             vr[k] = vb[k] - va[k];
             ar[k] = ab[k] - aa[k];
         }
-        D = g->distance + s->arm[ia].r + sb->r;
+        for (k = 0; k < 3; k++) cb[k] -= ca[k];
+        D = sqrt(dot3(cb, cb));
         gd = dot3(g->u, vr);
         bias = dot3(g->u, ar) + (D > CA_MIN_CORE ? (dot3(vr, vr) - gd * gd) / D : 0.0);
         *target = -c->kv_ca * (gd - (zr + dot3(g->u, vo))) - bias;
     }
+}
+
+/* beta of the near-parallel blend (file header) for two primitives with axes (0: a sphere in the pair). */
+static double parallel_blend(const scene *s, int ia, int ib)
+{
+    const double *eb = ib < 0 ? s->obs_e[-1 - ib] : s->arm_e[ib];
+    double x[3], sn;
+    if (!(dot3(s->arm_e[ia], s->arm_e[ia]) > 0.5 && dot3(eb, eb) > 0.5)) return 0.0;
+    cross3(s->arm_e[ia], eb, x);
+    sn = sqrt(dot3(x, x));
+    if (sn <= CA_PAR_SIN0) return 1.0;
+    if (sn >= CA_PAR_SIN1) return 0.0;
+    return 0.5 * (1.0 + cos(CA_PI * (sn - CA_PAR_SIN0) / (CA_PAR_SIN1 - CA_PAR_SIN0)));
+}
+
+/* End row k (0, 1: ends p0, p1 of a's axis projected on b's; 2, 3: b's ends on a's) as a geo_result:
+ * axis points x_a, x_b, u = (x_b - x_a) / |x_b - x_a|, distance |x_b - x_a| - r_a - r_b, surface points
+ * x_a + r_a u, x_b - r_b u. Returns 0 if the two axis points coincide (no direction). */
+static int end_row(const geo_shape *a, const geo_shape *b, int k, geo_result *g)
+{
+    const geo_shape *from = k < 2 ? a : b, *onto = k < 2 ? b : a;
+    const double *e = k % 2 ? from->p1 : from->p0;
+    double d[3], x[3], y[3], len, tt;
+    int i;
+    for (i = 0; i < 3; i++) d[i] = onto->p1[i] - onto->p0[i], y[i] = e[i] - onto->p0[i];
+    tt = dot3(y, d) / dot3(d, d);
+    tt = tt < 0.0 ? 0.0 : (tt > 1.0 ? 1.0 : tt);
+    for (i = 0; i < 3; i++) x[i] = onto->p0[i] + tt * d[i];
+    for (i = 0; i < 3; i++) g->u[i] = k < 2 ? x[i] - e[i] : e[i] - x[i];     /* a -> b */
+    len = sqrt(dot3(g->u, g->u));
+    if (!(len > 0.0)) return 0;
+    for (i = 0; i < 3; i++) {
+        g->u[i] /= len;
+        g->pa[i] = (k < 2 ? e[i] : x[i]) + a->r * g->u[i];
+        g->pb[i] = (k < 2 ? x[i] : e[i]) - b->r * g->u[i];
+    }
+    g->distance = len - a->r - b->r;
+    g->method = -1;
+    return 1;
 }
 
 /* Every pair at one instant: the active rows (obstacle pairs while gap < soi - r, self pairs while
@@ -454,13 +501,23 @@ static int collision_rows(ca_sim *c, const frames *f, double t, int level, doubl
             geo_closest(a, b, &g);
             c->gap[p] = g.distance;
             if (on && g.distance < m) {
-                if (nr == CA_MAX_ROWS) {
+                double beta = parallel_blend(&s, ia, ib);
+                int k;
+                if (nr + 5 > CA_MAX_ROWS) {
                     snprintf(c->msg, sizeof c->msg, "more than %d active collision rows at t = %g s",
                              CA_MAX_ROWS, t);
                     return -1;
                 }
-                add_row(c, f, &s, p, &g, m, level, J + nr * N, w + nr, target + nr);
-                nr++;
+                if (beta < 1.0) {
+                    add_row(c, f, &s, p, &g, g.distance, m, 1.0 - beta, level, J + nr * N, w + nr, target + nr);
+                    nr++;
+                }
+                for (k = 0; k < 4 && beta > 0.0; k++) {
+                    geo_result ge;
+                    if (!end_row(a, b, k, &ge)) continue;
+                    add_row(c, f, &s, p, &ge, g.distance, m, 0.5 * beta, level, J + nr * N, w + nr, target + nr);
+                    nr++;
+                }
             }
         }
     }
