@@ -246,6 +246,34 @@ def reversals(t, qd, smooth_s=0.1) -> list:
     return out
 
 
+def measured_gaps(cc, tracked) -> dict:
+    """The gaps along the tracked (measured) joint trajectory, by the controller's own pair check
+    (ConfigurationControl.rows at each 200 Hz instant, records only)."""
+    gap, pair = np.empty(len(tracked.t)), np.empty(len(tracked.t), int)
+    for k, (t, q) in enumerate(zip(tracked.t, tracked.q)):
+        cc.rows(t, q)
+        rec = cc.record()
+        gap[k], pair[k] = rec["gap_min"], rec["pair_min"]
+    k = int(np.argmin(gap))
+    a, b = cc.pairs[pair[k]]
+    return {"tracked_min_distance_m": float(gap[k]), "tracked_closest_pair": f"{a} - {b}",
+            "tracked_collision_steps": int(np.count_nonzero(gap < 0)), "tracked_steps": len(gap)}
+
+
+def halfway_lag(tracked) -> float | None:
+    """A second measure of the PID lag: when the measured angle of tracked.lag_joint first covers half
+    of its set point's largest excursion from the start, minus when the set point did (None: no motion)."""
+    j = tracked.lag_joint - 1
+    ref, meas = tracked.q_ref[:, j] - tracked.q_ref[0, j], tracked.q[:, j] - tracked.q_ref[0, j]
+    k = int(np.argmax(np.abs(ref)))
+    half = 0.5 * ref[k]
+    if abs(half) < 1e-6:
+        return None
+    hit = lambda x: np.flatnonzero(np.sign(half) * x >= abs(half))                # noqa: E731
+    r, m = hit(ref), hit(meas)
+    return float(tracked.t[m[0]] - tracked.t[r[0]]) if len(r) and len(m) else None
+
+
 def summarise(v: Variant, run, tracked, dt) -> dict:
     log = run.log
     k = int(np.argmin(log["gap_min"]))
@@ -267,6 +295,9 @@ def summarise(v: Variant, run, tracked, dt) -> dict:
              "final_position_error_m": float(np.linalg.norm(log["ep"][-1])),
              "final_orientation_error_rad": float(np.linalg.norm(log["eo"][-1])),
              "max_active_rows": int(log["n_active"].max()),
+             "obstacle_collision_steps": int(np.count_nonzero((log["gap_obstacle"] < 0).any(axis=1)))
+             if run.obstacles else 0,
+             "self_collision_steps": int(np.count_nonzero(log["gap_self"] < 0)),
              "fault": run.fault}
     if v.watch:
         j = v.watch["joint"] - 1
@@ -275,8 +306,12 @@ def summarise(v: Variant, run, tracked, dt) -> dict:
         entry[f"q{j + 1}_deg_at_{v.watch['at_s']:g}_s"] = float(np.degrees(log["q"][i, j]))
     if tracked is not None:
         entry["pid_lag_s"] = float(tracked.pid_lag_s)
+        entry["pid_lag_joint"] = int(tracked.lag_joint)
+        entry["pid_lag_halfway_s"] = halfway_lag(tracked)
         entry["final_joint_error_deg"] = [float(x) for x in tracked.final_joint_error_deg]
-        entry["tracking_wall_time_s"] = float(getattr(tracked, "wall_time", 0.0) or 0.0)
+        entry["tracking_wall_time_s"] = float(tracked.wall_time)
+        if tracked.fault:
+            entry["fault"] = f"tracking: {tracked.fault}"
     if v.thesis:
         entry["thesis"] = v.thesis
     return entry
@@ -300,8 +335,11 @@ def run_scenario(doc: yamlsafe.Document, out, robot, quiet: bool, started: float
             from ..tracking import track
             r = runs[v.name]
             tracks[v.name] = track(robot, r.t, r.log["q"], r.log["qd"])
-    summary = {"scenario": sc.name, "kind": KIND, "description": sc.description,
-               "runs": {v.name: summarise(v, runs[v.name], tracks.get(v.name), v.settings.dt) for v, _ in controllers}}
+    summary = {"scenario": sc.name, "kind": KIND, "description": sc.description, "runs": {}}
+    for v, cc in controllers:
+        entry = summary["runs"][v.name] = summarise(v, runs[v.name], tracks.get(v.name), v.settings.dt)
+        if v.name in tracks:
+            entry.update(measured_gaps(cc, tracks[v.name]))
     title = f"{sc.name}: {sc.description}"
     try:
         for name, r in runs.items():
@@ -329,7 +367,9 @@ def run_scenario(doc: yamlsafe.Document, out, robot, quiet: bool, started: float
                   f"max errors {1000 * e['max_position_error_m']:.1f} mm / "
                   f"{math.degrees(e['max_orientation_error_rad']):.2f} deg, "
                   f"peak joint acceleration {e['peak_joint_accel']:.2f} rad/s^2"
-                  + (f"; PID lag {e['pid_lag_s']:.3f} s" if "pid_lag_s" in e else ""))
+                  + (f"; PID-tracked: lag {e['pid_lag_s']:.3f} s (joint {e['pid_lag_joint']}), min distance "
+                     f"{1000 * e['tracked_min_distance_m']:.1f} mm, {e['tracked_collision_steps']} collision steps"
+                     if "pid_lag_s" in e else ""))
         print(f"rdm: {sc.name}: {summary['command_wall_time_s']:.2f} s in all; wrote {out}/ (summary.json, logs, "
               f"{sc.name}.png, {sc.name}_joints.png, {sc.name}_snapshots.png, replay.html)")
     faults = [f"{sc.name}/{n}: {e['fault']}" for n, e in summary["runs"].items() if e.get("fault")]
