@@ -70,14 +70,20 @@ def record(robot=None) -> Recorded:
     return Recorded(robot, cc, cc.run(q0, traj), traj)
 
 
+def _row(shape) -> list:
+    """[p0, p1, r] of a runtime.geometry shape (a sphere: its centre twice)."""
+    ends = [shape.center, shape.center] if hasattr(shape, "center") else [shape.p0, shape.p1]
+    return [*ends[0], *ends[1], shape.radius]
+
+
 def step_set(rec: Recorded) -> tuple:
     """The pairs of every recorded step (world-placed primitives and obstacles, ca.h's pair order) as
     bench/coal_cpp.py's `rediestro-step` set."""
     from runtime.avoidance import KIND, place_primitives
     from .coal_cpp import step_set as make
     cc, run = rec.control, rec.run
-    prims = np.array([[s._row for _, s in place_primitives(rec.robot, q)] for q in run.log["q"]])
-    obs = np.array([[ob.shape(t)._row for ob in cc.obstacles] for t in run.t])
+    prims = np.array([[_row(s) for _, s in place_primitives(rec.robot, q)] for q in run.log["q"]])
+    obs = np.array([[_row(ob.shape(t)) for ob in cc.obstacles] for t in run.t])
     return make([KIND[p.kind] for p in cc.prims], prims, [KIND[o.kind] for o in cc.obstacles], obs, cc.self_pairs)
 
 
@@ -129,7 +135,8 @@ def measure(rec: Recorded, repeats: int = 9, log=print) -> dict:
     n_active = run.log["n_active"]
     out = {"setup": describe(), "flags": " ".join(CFLAGS), "steps": len(run.t), "repeats": repeats,
            "timed": int(full.size), "median_us": float(np.median(full)), "p99_us": float(np.percentile(full, 99)),
-           "no_rows_median_us": float(np.median(rowless)), "no_pairs_median_us": float(np.median(none)), "no_pairs_p99_us": float(np.percentile(none, 99)),
+           "no_rows_median_us": float(np.median(rowless)), "no_pairs_median_us": float(np.median(none)),
+           "no_pairs_p99_us": float(np.percentile(none, 99)),
            "active_steps": int(np.sum(n_active > 0)), "rows_mean": float(n_active.mean()),
            "rows_max": int(n_active.max()), "gap_min": float(run.log["gap_min"].min()),
            "overlap_steps": int(np.sum(run.log["n_overlap"] > 0)), "pairs": len(cc.pairs),

@@ -127,7 +127,8 @@ class CachedBuild:
         self._tmp = tmp
         self.log = open(self.exe.parent / "compile.log", "w")
         self.t0 = time.perf_counter()
-        self.proc = subprocess.Popen(self.command(tmp), stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True)
+        self.proc = subprocess.Popen(self.command(tmp), stdout=self.log, stderr=subprocess.STDOUT,
+                                     start_new_session=True)
         return self
 
     def wait(self, timeout=1800) -> Path:

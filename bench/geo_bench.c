@@ -31,7 +31,10 @@ static int read_sets(const char *dir, set *sets)
         set *s = &sets[ns];
         int shared, off, used;
         if (sscanf(line, "%63s %d %d%n", s->name, &s->m, &shared, &off) != 3) continue;
-        if (ns == MAX_SETS || s->m < 1 || s->m > MAX_M) { fprintf(stderr, "geo_bench: too many sets or pairs\n"); exit(2); }
+        if (ns == MAX_SETS || s->m < 1 || s->m > MAX_M) {
+            fprintf(stderr, "geo_bench: more than %d sets or a set of more than %d pairs\n", MAX_SETS, MAX_M);
+            exit(2);
+        }
         int ka[MAX_M], kb[MAX_M];
         for (int j = 0; j < s->m; ++j, off += used)
             if (sscanf(line + off, "%d %d%n", &ka[j], &kb[j], &used) != 2) {
@@ -75,7 +78,10 @@ static double run_set(const set *s, long k)
 int main(int argc, char **argv)
 {
     static set sets[MAX_SETS];
-    if (argc < 3) { fprintf(stderr, "usage: geo_bench check DIR | geo_bench time DIR [repeats] [target_us] [set,...]\n"); return 2; }
+    if (argc < 3) {
+        fprintf(stderr, "usage: geo_bench check DIR | geo_bench time DIR [repeats] [target_us] [set,...]\n");
+        return 2;
+    }
     if (strcmp(argv[1], "check") == 0) {
         int ns = read_sets(argv[2], sets);
         for (int i = 0; i < ns; ++i) {

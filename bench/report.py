@@ -359,7 +359,9 @@ def scale_section(R):
 def _separately(piece) -> str:
     """Where a piece was not measured in the run described under Machine: when it was (`--only`)."""
     at = piece.get("measured_at")
-    return f" Measured separately ({at}, `python -m bench.run --only`), not in the run described under Machine." if at else ""
+    if not at:
+        return ""
+    return f" Measured separately ({at}, `python -m bench.run --only`), not in the run described under Machine."
 
 
 PAIR_TARGET = 3.0      # issue 9: pair distances >= 3x faster than the same pairs through coal's C++
@@ -384,13 +386,15 @@ def pairs_section(R):
            "*rediestro-step*: all the pairs of one collision-avoidance step at the recorded steps of the next "
            "section (no cull); *rediestro-near*: the cylinder-cylinder pairs among them that the step's cull "
            "lets through to `geo_closest` (read back from ca.c: the ones the step pays for). "
-           f"Ratio = the faster of coal's two default-tolerance paths / ours (`{P['flags']}`); target ≥ {PAIR_TARGET:g}×.", "",
+           f"Ratio = the faster of coal's two default-tolerance paths / ours (`{P['flags']}`); "
+           f"target ≥ {PAIR_TARGET:g}×.", "",
            "| pairs | per call | ours ns | ours native ns | coal::distance ns | coal functor ns | coal tight ns "
            "| ratio | target | met? | max abs Δd (tight, default) | in collision? differs |",
            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     met = total = 0
     for name, info in P["sets"].items():
-        r, rn, c, cf, ct = (_t(T, f"{lab}:{name}") for lab in ("rdm", "rdm-native", "coal", "coal-functor", "coal-tight"))
+        r, rn, c, cf, ct = (_t(T, f"{lab}:{name}")
+                            for lab in ("rdm", "rdm-native", "coal", "coal-functor", "coal-tight"))
         best = min(x for x in (c, cf) if x) if (c or cf) else None
         ratio = best / r if best and r else None
         ok = "—"
@@ -406,7 +410,8 @@ def pairs_section(R):
         out.append(f"| {name} | {info['pairs_per_call']} | {_ns(r)} | {_ns(rn)} | {_ns(c)} | {_ns(cf)} | {_ns(ct)} | "
                    f"{f'**{ratio:.2f}×**' if ratio else '—'} | ≥ {PAIR_TARGET:g}× | {ok} | {diff} m | {differs}"
                    + (f" (coal failed on {fail})" if fail else "") + " |")
-    out += ["", f"Pair-distance speed targets met: **{met} of {total}**.{_separately(P)} Per call: the pairs one timed call "
+    out += ["", f"Pair-distance speed targets met: **{met} of {total}**.{_separately(P)} "
+            "Per call: the pairs one timed call "
             "evaluates (a set of more than one pair is one collision-avoidance step, its ns is per step). "
             "max abs Δd: coal against ours over the separated pairs; *differs*: pairs (neither touching within 1e-7) "
             "where coal at 1e-9 and ours disagree on overlap; coal failed = its EPA returned -DBL_MAX.", ""]
@@ -441,7 +446,8 @@ def avoidance_section(R):
             f"| the same step without obstacles and self pairs (frames, main task, JLA, W_v, solve) | "
             f"{A['no_pairs_median_us']:.2f} | {A['no_pairs_p99_us']:.2f} | — | — |"]
     if fr:
-        out.append(f"| in it, the frames: `link_frames` alone (C harness above, `-O3 -march=native`) | {fr / 1000:.3f} | — | — | — |")
+        out.append(f"| in it, the frames: `link_frames` alone (C harness above, `-O3 -march=native`) | "
+                   f"{fr / 1000:.3f} | — | — | — |")
     out += [f"| pairs: the step with the rows switched off (pairs still evaluated) − the step without pairs | "
             f"{A['no_rows_median_us'] - A['no_pairs_median_us']:.2f} | — | — | — |",
             f"| rows: the step − the step with the rows switched off | {A['median_us'] - A['no_rows_median_us']:.2f} "
