@@ -16,8 +16,18 @@ What the CIM controller did, and what we chose (the thesis gives no gains, Q-25)
   Kp_i = tau_max,i / E_SAT (the P term alone reaches the torque limit kt imax at an error of E_SAT = 5
   deg), omega_n,i = sqrt(Kp_i / M_ii(q0)) (M with the rotor inertias), Kd_i = 2 zeta J_i omega_n,i with
   zeta = 0.5 (underdamped, like the hardware's: its measured rates oscillate, Fig. 3.20c),
-  Ki_i = Kp_i omega_n,i / 10 (the integral corner a tenth of the bandwidth: the loop J s^3 + Kd s^2 +
-  Kp s + Ki needs Ki < Kd Kp / J = Kp omega_n), anti-windup |Ki I| <= tau_max / 2.
+  Ki_i = Kp_i omega_n,i / 50 (the loop J s^3 + Kd s^2 + Kp s + Ki needs Ki < Kd Kp / J = Kp omega_n):
+  an integral time of ~5 s, which holds gravity within seconds but leaves a motion's lag Kd/Kp (a
+  faster integral winds up during a move and makes the arm overshoot and lead the set point over the
+  deceleration), anti-windup |Ki I| <= tau_max / 2.
+- pid_lag_s: the delay (`lag`) of the arm's joint rate behind the set-point rate of joint 1, the joint
+  the thesis shows (Fig. 3.20a), or of the joint whose set point moves most if joint 1's moves less
+  than LAG_MIN_MOTION (then stick-slip dominates). Rates, not angles: on a slow monotonic move the
+  angles' correlation hardly changes with the shift, and the slowly varying gravity error moves its
+  peak by tenths of a second; `lags_s` gives every joint's.
+- The set points respect the robot file's joint limits (the RR's software limits, e.g. +35 deg on
+  joint 2, 3.4.4); the arm's mechanical stops, where the simulation faults, lie HARD_STOP_MARGIN
+  beyond them (our choice: a PID overshoots a set point held at a limit).
 """
 from __future__ import annotations
 
@@ -36,10 +46,11 @@ from .plant import drives
 
 E_SAT = math.radians(5.0)       # error at which Kp e alone reaches the actuator's torque limit
 ZETA = 0.5                      # damping ratio of the PD part
-INTEGRAL_CORNER = 0.1           # Ki = Kp omega_n * INTEGRAL_CORNER
+INTEGRAL_CORNER = 0.02          # Ki = Kp omega_n * INTEGRAL_CORNER
 WINDUP_FRACTION = 0.5           # |Ki I| <= WINDUP_FRACTION * tau_max
 MAX_LAG_S = 1.0                 # pid_lag_s is searched in [-MAX_LAG_S, MAX_LAG_S]
-LAG_MIN_MOTION = math.radians(1.0)   # joint 1's lag unless it moves less than this
+LAG_MIN_MOTION = math.radians(5.0)     # joint 1's lag unless its set point moves less than this
+HARD_STOP_MARGIN = math.radians(5.0)   # the plant's joint stops beyond the robot file's limits
 SOURCE = "runtime.tracking"
 
 
@@ -60,8 +71,9 @@ class Tracked:
     qm: np.ndarray            # (nk, n) encoder angles [rad]
     q_ref: np.ndarray         # (nk, n) set points at the instants [rad]
     tau: np.ndarray           # (nk, n) applied torque (after the actuators) [N m]
-    pid_lag_s: float          # delay of the measured angle behind the set point of `lag_joint`
-    lag_joint: int            # 1-based: joint 1, or the joint moving most if joint 1 moves < 1 deg
+    pid_lag_s: float          # delay of the joint rate behind the set-point rate of `lag_joint` [s]
+    lag_joint: int            # 1-based: joint 1, or the joint moving most (module docstring)
+    lags_s: np.ndarray        # (n,) the same delay for every joint [s]
     final_joint_error_deg: np.ndarray   # q_ref - q at the last instant, per joint [deg]
     gains: PidGains
     fault: str | None
@@ -105,17 +117,19 @@ def _gains(g: PidGains, n: int) -> PidGains:
 
 
 def lag(t, ref, meas, max_lag: float = MAX_LAG_S) -> float:
-    """The delay d (s) for which meas(t) best matches ref(t - d): the maximum of the correlation
-    coefficient of ref and meas shifted by whole samples over their overlap (uniform t), refined by a
-    parabola through the peak and its neighbours."""
+    """The delay d (s) for which meas(t) best matches ref(t - d): the maximum over whole-sample shifts k
+    (|k dt| <= max_lag, at most a quarter of the record) of the correlation coefficient of the middle of
+    meas (the same window for every k) with ref shifted by k, refined by a parabola through the peak and
+    its neighbours. t uniform."""
     t, ref, meas = (np.asarray(a, float) for a in (t, ref, meas))
     dt = (t[-1] - t[0]) / (len(t) - 1)
-    K = min(int(round(max_lag / dt)), len(t) // 2)
+    K = min(int(round(max_lag / dt)), len(t) // 4)
+    b = meas[K:len(meas) - K] - meas[K:len(meas) - K].mean()
     ks = np.arange(-K, K + 1)
     c = np.full(len(ks), -np.inf)
     for j, k in enumerate(ks):
-        a, b = (ref[:len(ref) - k], meas[k:]) if k >= 0 else (ref[-k:], meas[:len(meas) + k])
-        a, b = a - a.mean(), b - b.mean()
+        a = ref[K - k:len(ref) - K - k]
+        a = a - a.mean()
         den = math.sqrt(float(a @ a) * float(b @ b))
         if den > 0:
             c[j] = float(a @ b) / den
@@ -158,6 +172,7 @@ def track(robot, t, q_ref, qd_ref, gains: PidGains | None = None, friction: bool
     ffi, lib = core.ffi, core.lib
     s = ffi.new("rt_sim *")
     set_plant(s, robot.model, dict(PLANT_DEFAULTS, friction=bool(friction)))
+    s.q_lo, s.q_hi = list(robot.model.lower - HARD_STOP_MARGIN), list(robot.model.upper + HARD_STOP_MARGIN)
     set_sensor(s, robot.model, dict(SENSOR_DEFAULTS, overload_fault=False), seed=1)
     s.RC = list(np.eye(3).ravel())
     s.mode = 2
@@ -178,9 +193,10 @@ def track(robot, t, q_ref, qd_ref, gains: PidGains | None = None, friction: bool
     log, nrows, wall = run_log(core, s, tk, cols, width)
     if nrows == 0:
         raise RdmInputError("q0", fault_text(ffi, s) or "no controller instant ran", SOURCE)
-    qr, q = log["q_ref"], log["q"]
-    motion = np.ptp(qr, axis=0)
+    qr, q, tl = log["q_ref"], log["q"], log["t"]
+    motion = np.ptp(q_ref, axis=0)
     j = 0 if motion[0] >= LAG_MIN_MOTION else int(np.argmax(motion))
-    return Tracked(log["t"] + t[0], q, log["qd"], log["qm"], qr, log["tau"],
-                   lag(log["t"], qr[:, j], q[:, j]) if nrows > 2 else math.nan, j + 1,
+    lags = np.array([lag(tl, np.interp(tl, t - t[0], qd_ref[:, i]), log["qd"][:, i]) if nrows > 8 else math.nan
+                     for i in range(n)])
+    return Tracked(tl + t[0], q, log["qd"], log["qm"], qr, log["tau"], float(lags[j]), j + 1, lags,
                    np.degrees(qr[-1] - q[-1]), g, fault_text(ffi, s), wall)

@@ -1,6 +1,6 @@
 """runtime.tracking: the joint PID of the H3 "hardware" stage (rt.c mode 2) on the simulated arm, checked
-against what a PID must do: errors vanishing as the gains grow, the ramp lag Kd/Kp of a damping-only
-D term, the static gravity error G/Kp of a PD, the sliding error (Fc + Fv v)/Kp and the stiction band
+against what a PID must do: errors vanishing as the gains grow, the ramp error Kd v / Kp of a
+damping-only D term and its lag against a linear 1-joint model, the static gravity error G/Kp of a PD, the sliding error (Fc + Fv v)/Kp and the stiction band
 |Kp e| <= Fs of Table B-5 (numbers read from the robot file, not from rt.c); the lag measure against a
 known delay; bad input."""
 from __future__ import annotations
@@ -59,7 +59,7 @@ def test_default_gains_follow_the_stated_rule(red, gains):
 def test_errors_vanish_as_the_bandwidth_grows(red, gains):
     """No friction, D on qd_ref - qdm: the error ~ J qdd_ref / Kp falls as 1/c^2 when omega_n grows by c
     (gravity is held by the integral; the PID stays at its damping ratio)."""
-    t, qr, qdr = _quintic()
+    t, qr, qdr = _quintic(duration=4.0)
     err = {}
     for c in (1.0, 4.0):
         g = PidGains(gains.kp * c ** 2, gains.ki * c ** 3, gains.kd * c, gains.i_max * 10, True)
@@ -71,16 +71,36 @@ def test_errors_vanish_as_the_bandwidth_grows(red, gains):
     assert np.all(final < 0.01)                                            # degrees
 
 
-def test_ramp_lag_of_a_damping_only_pid_is_kd_over_kp(red, gains):
-    """Without friction a PD whose D term damps only (-Kd qdm) lags a ramp by e = Kd v / Kp, a delay of
-    Kd / Kp; pid_lag_s (joint 1) measures it."""
+def _linear_joint_rate(J, kp, kd, rate, duration, h=1e-3):
+    """The rate of one joint J qdd = Kp (q_ref - q) - Kd qd (continuous, rigid, no coupling), RK4 at h,
+    for the set-point rate `rate(t)` (q_ref its integral): (t, qd)."""
+    ts = np.arange(0, duration + 1e-9, h)
+    x, out = np.zeros(3), np.empty(len(ts))                  # q, qd, q_ref
+    f = lambda s, x: np.array([x[1], (kp * (x[2] - x[0]) - kd * x[1]) / J, rate(s)])
+    for i, s in enumerate(ts):
+        out[i] = x[1]
+        k1 = f(s, x)
+        k2 = f(s + h / 2, x + h / 2 * k1)
+        k3 = f(s + h / 2, x + h / 2 * k2)
+        k4 = f(s + h, x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ts, out
+
+
+def test_ramp_lag_of_a_damping_only_pid(red, gains):
+    """Without friction a PD whose D term damps only (-Kd qdm) lags a ramp by e = Kd v / Kp; pid_lag_s
+    (joint 1, rates) equals the lag of one linear joint with joint 1's inertia M_11 (the other joints
+    held, joint 1's axis vertical: no gravity) to within 3% (the C runs the coupled 7-joint arm, sampled
+    at 200 Hz, through the DAC and the encoders)."""
     v = 0.2
     t, qr, qdr = _joint1_ramp(v)
     tr = track(red, t, qr, qdr, gains=_pd(gains), friction=False)
     k = np.searchsorted(tr.t, 1.9)
     assert (tr.q_ref - tr.q)[k, 0] == pytest.approx(gains.kd[0] * v / gains.kp[0], rel=2e-3)
-    assert tr.lag_joint == 1
-    assert tr.pid_lag_s == pytest.approx(gains.kd[0] / gains.kp[0], rel=0.02)
+    assert tr.lag_joint == 1 and tr.lags_s[0] == tr.pid_lag_s
+    ts, qd = _linear_joint_rate(red.mass_matrix(Q0)[0, 0], gains.kp[0], gains.kd[0], lambda s: v * (s < 2.0), 4.0)
+    assert tr.pid_lag_s == pytest.approx(lag(ts[::5], v * (ts[::5] < 2.0), qd[::5]), rel=0.03)
+    assert tr.pid_lag_s > gains.kd[0] / gains.kp[0]       # the rates' correlation peak, not the ramp lag
 
 
 def test_pd_holds_gravity_with_the_static_error_g_over_kp(red, gains):
