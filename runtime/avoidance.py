@@ -52,9 +52,12 @@ class Settings:
       sigma_min at q_iso (0.337 in m/rad), wv_max 0.1 = 10 wv (§A.3 [R]).
     - jla False; jla_lower/jla_upper (n,) rad, None: the robot's joint limits; jla_buffer 5 deg and
       jla_w0 100 (the thesis' planar values, Sec. 2.4.1.5); jla_kc 10 1/s: Zdot_r,i = kc (q_m,i - q_i).
-    - wc_mode 'fixed' with wc 100, or 'colbaugh': W_c = k (1/g^2 - 1/m^2) (3.3.16) with colbaugh_k
-      0.01 m^2 (Fig 3.18), g = the gap >= gap_floor 1 mm, m = soi - radius, capped at wc_max 1e4
-      (= k / gap_floor^2: the cap is reached at the floor).
+    - wc_mode 'fixed' with wc 1e4, or 'colbaugh': W_c = k (1/g^2 - 1/m^2) (3.3.16) with colbaugh_k
+      0.01 m^2 (Fig 3.18), g = the gap >= gap_floor 0.1 mm, m = soi - radius, capped at wc_max 1e6
+      (= k / gap_floor^2: the cap is reached at the floor). A row only inhibits approach, and the
+      least squares lets a fraction ~ 1 / (W_c |J_c|^2) of the main task's demand through: with
+      W_P = 1 and |J_c| ~ 0.1 m/rad, W_c = 100 lets REDIESTRO's link 3 into its base on the Sec.
+      3.3.2.3 trajectory (9 cm deep), 1e4 keeps it out (the thesis' "W_c too small" of Fig 3.17).
     - repulsion 0 1/s: Zdot_r = -u^T pdot_k + repulsion (m - gap) (0: the thesis' "inhibit approach").
     - kv_ca 20 1/s: acceleration-level rows (AHIC, ca_rows level 1) drive the approach rate to its
       velocity-level target with this gain.
@@ -77,10 +80,10 @@ class Settings:
     jla_w0: float = 100.0
     jla_kc: float = 10.0
     wc_mode: str = "fixed"
-    wc: float = 100.0
+    wc: float = 1e4
     colbaugh_k: float = 0.01
-    wc_max: float = 1e4
-    gap_floor: float = 0.001
+    wc_max: float = 1e6
+    gap_floor: float = 1e-4
     repulsion: float = 0.0
     kv_ca: float = 20.0
     avoidance: bool = True

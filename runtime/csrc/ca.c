@@ -267,23 +267,22 @@ void ca_singular_values(const double *J, double *sv)
         if (!(off > 1e-32 * tr * tr)) break;
         for (p = 0; p < 6; p++)
             for (r = p + 1; r < 6; r++) {
-                double apr = M[p * 6 + r], theta, t, cs, sn;
+                double apr = M[p * 6 + r], theta, t, cs, sn, tau;
                 if (apr == 0.0) continue;
                 theta = (M[r * 6 + r] - M[p * 6 + p]) / (2.0 * apr);
                 t = (theta >= 0.0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
                 cs = 1.0 / sqrt(t * t + 1.0);
                 sn = t * cs;
-                for (k = 0; k < 6; k++) {            /* M P (columns p, r) */
-                    double mp = M[k * 6 + p], mr = M[k * 6 + r];
-                    M[k * 6 + p] = cs * mp - sn * mr;
-                    M[k * 6 + r] = sn * mp + cs * mr;
-                }
-                for (k = 0; k < 6; k++) {            /* P^T (M P) (rows p, r) */
-                    double mp = M[p * 6 + k], mr = M[r * 6 + k];
-                    M[p * 6 + k] = cs * mp - sn * mr;
-                    M[r * 6 + k] = sn * mp + cs * mr;
-                }
+                tau = sn / (1.0 + cs);
+                M[p * 6 + p] -= t * apr;                     /* M <- P^T M P, P the rotation in (p, r) */
+                M[r * 6 + r] += t * apr;
                 M[p * 6 + r] = M[r * 6 + p] = 0.0;
+                for (k = 0; k < 6; k++) {
+                    double mp = M[k * 6 + p], mr = M[k * 6 + r];
+                    if (k == p || k == r) continue;
+                    M[k * 6 + p] = M[p * 6 + k] = mp - sn * (mr + tau * mp);
+                    M[k * 6 + r] = M[r * 6 + k] = mr + sn * (mp - tau * mr);
+                }
             }
     }
     for (i = 0; i < 6; i++) sv[i] = M[i * 6 + i] > 0.0 ? sqrt(M[i * 6 + i]) : 0.0;
