@@ -33,7 +33,8 @@ settings:
   repulsion: 2
 obstacles:
   # not given (Q-25): a 70 mm ball with a 300 mm SOI crossing along -y at 0.4 m/s past link 4's upper
-  # tube
+  # tube. The thesis' moving object was virtual (Sec. 3.4.2: seen in MRS only): the PID-tracked arm,
+  # lagging its set points, does touch this one (summary.json: tracked_min_distance_m)
   - name: ball
     sphere: {center: [350, 900, 1400], radius: 70}
     soi: 300

@@ -317,29 +317,34 @@ def summarise(v: Variant, run, tracked, dt) -> dict:
     return entry
 
 
+def simulate(sc: Ch3Scenario, robot):
+    """(runs, tracked, summary) of every variant: the kinematic simulations {variant: Run}, the PID
+    tracking of the `track: true` ones {variant: Tracked} and summary.json's content."""
+    from ..avoidance import ConfigurationControl
+    from ..tracking import track
+    controllers = [(v, ConfigurationControl(robot, v.settings, v.obstacles)) for v in sc.variants]
+    runs, tracks = {}, {}
+    summary = {"scenario": sc.name, "kind": KIND, "description": sc.description, "runs": {}}
+    for v, cc in controllers:
+        r = runs[v.name] = cc.run(v.q0, trajectory(robot, v, v.settings.dt))
+        if v.track:
+            tracks[v.name] = track(robot, r.t, r.log["q"], r.log["qd"])
+        entry = summary["runs"][v.name] = summarise(v, r, tracks.get(v.name), v.settings.dt)
+        if v.track:
+            entry.update(measured_gaps(cc, tracks[v.name]))
+    return runs, tracks, summary
+
+
 def run_scenario(doc: yamlsafe.Document, out, robot, quiet: bool, started: float) -> dict:
     """Run every variant of the ch3 scenario `doc` (its file read by rdm.yamlsafe); write the outputs
     to `out` (default runs/NAME/); a fault still writes everything, then raises RdmFault."""
-    from ..avoidance import ConfigurationControl, place_primitives
+    from ..avoidance import place_primitives
     from ..files import output_dir
     from .. import replay, views
     from . import _finite
     sc = parse(doc, robot)
-    controllers = [(v, ConfigurationControl(robot, v.settings, v.obstacles)) for v in sc.variants]
-    trajs = [trajectory(robot, v, v.settings.dt) for v in sc.variants]
+    runs, tracks, summary = simulate(sc, robot)
     out = output_dir(out if out is not None else Path("runs") / sc.name)
-    runs, tracks = {}, {}
-    for (v, cc), traj in zip(controllers, trajs):
-        runs[v.name] = cc.run(v.q0, traj)
-        if v.track:
-            from ..tracking import track
-            r = runs[v.name]
-            tracks[v.name] = track(robot, r.t, r.log["q"], r.log["qd"])
-    summary = {"scenario": sc.name, "kind": KIND, "description": sc.description, "runs": {}}
-    for v, cc in controllers:
-        entry = summary["runs"][v.name] = summarise(v, runs[v.name], tracks.get(v.name), v.settings.dt)
-        if v.name in tracks:
-            entry.update(measured_gaps(cc, tracks[v.name]))
     title = f"{sc.name}: {sc.description}"
     try:
         for name, r in runs.items():
