@@ -131,29 +131,36 @@ def _merge(base: dict, over: dict) -> dict:
     return out
 
 
-def parse_scenario(doc: yamlsafe.Document, dof: int, base_dir: Path) -> Scenario:
-    top = Fields(doc, (), TOP, ("scenario", "task"))
-    name = top.string("scenario")
-    desc = str(top.obj.get("description", "") or "")
-    plot = top.string("plot", "force", PLOTS)
+def variant_documents(doc: yamlsafe.Document, top: Fields, overridable) -> list:
+    """[(variant name, Document)] of a scenario file's `variants:` (default: one variant 'default'):
+    each the file's `overridable` keys deep-merged with the variant's overrides, line numbers kept (an
+    override's own), an override of any other key a one-line error. Shared by the Chapter 3 runner."""
     variants = top.obj.get("variants") or {"default": {}}
     if not isinstance(variants, dict) or not variants:
         top.fail("variants", "expected a mapping of variant name -> overrides")
-    base = {k: v for k, v in doc.data.items() if k in OVERRIDABLE}
-    runs = []
+    base = {k: v for k, v in doc.data.items() if k in overridable}
+    out = []
     for vname, over in variants.items():
         over = over or {}
         if not isinstance(over, dict):
             doc.fail(("variants", vname), "expected a mapping of overrides")
         for k in over:
-            if k not in OVERRIDABLE:
-                doc.fail(("variants", vname, k), f"cannot be overridden (allowed: {', '.join(sorted(OVERRIDABLE))})")
-        merged = _merge(base, over)
+            if k not in overridable:
+                doc.fail(("variants", vname, k), f"cannot be overridden (allowed: {', '.join(sorted(overridable))})")
         lines = dict(doc.lines)
         for path, line in doc.lines.items():
             if len(path) > 2 and path[:2] == ("variants", vname):
                 lines[path[2:]] = line
-        runs.append(_parse_run(yamlsafe.Document(merged, lines, doc.source), str(vname), dof, base_dir))
+        out.append((str(vname), yamlsafe.Document(_merge(base, over), lines, doc.source)))
+    return out
+
+
+def parse_scenario(doc: yamlsafe.Document, dof: int, base_dir: Path) -> Scenario:
+    top = Fields(doc, (), TOP, ("scenario", "task"))
+    name = top.string("scenario")
+    desc = str(top.obj.get("description", "") or "")
+    plot = top.string("plot", "force", PLOTS)
+    runs = [_parse_run(vdoc, vname, dof, base_dir) for vname, vdoc in variant_documents(doc, top, OVERRIDABLE)]
     return Scenario(name, desc, plot, runs, doc.source)
 
 
