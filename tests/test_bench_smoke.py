@@ -214,3 +214,28 @@ def test_avoidance_step_times_the_pairs_the_loop_checks(tmp_path):
         assert t["max_abs_diff_separated"] < 1e-6 and t["collision_answer_differs"] == 0, t
     m = avoidance.measure(rec, repeats=1, log=lambda _: None)
     assert m["timed"] == S and 0 < m["no_pairs_median_us"] and 0 < m["median_us"] and m["pairs"] == M
+
+
+def test_report_rows_of_the_collision_avoidance_pieces():
+    """The pairs rows take the faster of coal's two default-tolerance paths over ours; the CA row is
+    judged by its median against 20 us."""
+    T = {"rdm:capsule-capsule": {"ns": 10.0}, "coal:capsule-capsule": {"ns": 40.0},
+         "coal-functor:capsule-capsule": {"ns": 35.0}, "coal-tight:capsule-capsule": {"ns": 36.0},
+         "rdm:rediestro-step": {"ns": 9000.0}, "coal:rediestro-step": {"ns": 20000.0},
+         "coal-functor:rediestro-step": {"ns": 27000.0}}
+    chk = {"coal": {"max_abs_diff_separated": 1e-7, "collision_answer_differs": 0, "failed": 0},
+           "coal_tight": {"max_abs_diff_separated": 1e-10, "collision_answer_differs": 0, "failed": 2}}
+    R = {"pairs": {"timing": T, "check": {"capsule-capsule": chk, "rediestro-step": chk}, "flags": "-O3",
+                   "native_flags": "-O3 -march=native", "coal_version": "3",
+                   "sets": {"capsule-capsule": {"pairs_per_call": 1}, "rediestro-step": {"pairs_per_call": 115}}},
+         "avoidance": {"setup": "set-up", "flags": "-O2", "steps": 301, "repeats": 3, "timed": 903,
+                       "median_us": 15.0, "p99_us": 30.0, "no_rows_median_us": 14.0, "no_pairs_median_us": 4.0,
+                       "no_pairs_p99_us": 5.0, "active_steps": 300, "rows_mean": 7.0, "rows_max": 9,
+                       "gap_min": 0.028, "pairs": 115, "obstacle_pairs": 48, "self_pairs": 67,
+                       "measured_at": "then"}}
+    text = "\n".join(report.pairs_section(R) + report.avoidance_section(R))
+    assert "| capsule-capsule | 1 | 10.0 | — | 40.0 | 35.0 | 36.0 | **3.50×** | ≥ 3× | yes |" in text
+    assert "| rediestro-step | 115 | 9000 | — | 20000 | 27000 | — | **2.22×** | ≥ 3× | **no** |" in text
+    assert "(coal failed on 2)" in text and "Pair-distance speed targets met: **1 of 2**." in text
+    assert "| **15.00** | 30.00 | ≤ 20 µs median | yes |" in text and "| 10.00 |" in text    # pairs 14 - 4
+    assert "Measured separately (then" in text
