@@ -54,6 +54,21 @@ def test_with_rows_no_overlap_and_the_forces_kept(runs):
     assert np.max(np.linalg.norm(on.log["q"][-1:] - off.log["q"][-1:])) > 0.1     # another arm posture
 
 
+def test_on_the_kinematic_plant_the_rows_leave_the_forces_alone(red):
+    """The same runs on the ideal plant (double integrators, Figure 5.4: no friction, no dynamics error):
+    the evasion is pure self-motion, every contact segment's mean force within 0.3 N of ca_off's and of
+    the set-point's 2 N band -- the differences of the dynamic run are Table B-5's stiction."""
+    sc = load("force-avoidance", red)
+    for cfg in sc.runs:
+        cfg.plant["model"] = "kinematic"
+    res = {r.name: r for r in run_runs(sc, red)}
+    on, off = res["ca_on"], res["ca_off"]
+    assert collision_summary(on)["collision_steps"] == 0 and collision_summary(off)["collision_steps"] > 0
+    for s_on, s_off in zip(_contact(on), _contact(off)):
+        assert abs(s_on["mean_force_n"] - s_off["mean_force_n"]) < 0.3, s_on
+        assert abs(s_on["mean_force_n"] - s_on["desired_force_n"]) < 2.0, s_on
+
+
 def test_without_rows_the_loop_is_table5_3_bit_for_bit(red, runs):
     """The collision model attached but no row active (ca_off) leaves the RR untouched: every column of
     the log equals the Table 5-3 run's (no collision model, rt_sim.ca = NULL) exactly, and that run
