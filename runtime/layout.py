@@ -1,6 +1,7 @@
 """The layouts of the C loop's tables, read from their one source, the enums of csrc/rt_api.h, through
-cffi: the segment table (SEG), the trajectory generator's output (TG), the log rows (`log_columns`)
-and the limits rt.c enforces (LIMITS)."""
+cffi: the segment table (SEG), the trajectory generator's output (TG), the log rows (`log_columns`),
+the limits rt.c enforces (LIMITS); the joint PID's reference table (`enum("rt_jref_layout", n)`, its
+width depends on n) is read by runtime.tracking."""
 from __future__ import annotations
 
 from functools import lru_cache
