@@ -9,8 +9,8 @@ one scenario. Lengths are shown in mm, angles in degrees.
 - `joints_plot`: the joint angles of every variant with the robot's limits and, where given, the
   JLA limits;
 - `snapshots`: the arm's primitives and the obstacles with their SOI (translucent) at key instants
-  (start, the instant of the minimum gap, end), one row per variant (CA off beside CA on for the H3
-  cases), one view angle and equal axis scales everywhere.
+  (start, each variant's instant of minimum gap, end), one row per variant at the same instants (CA
+  off above CA on for the H3 cases), one view angle and equal axis scales everywhere.
 """
 from __future__ import annotations
 
@@ -71,9 +71,10 @@ def gaps_plot(runs: dict, out: Path, title: str):
     return save(fig, out)
 
 
-def joints_plot(runs: dict, robot, out: Path, title: str, jla_limits=None):
+def joints_plot(runs: dict, robot, out: Path, title: str, jla_limits=None, tracked=None):
     """q_i(t) in degrees for every variant, the robot's joint limits (dashed) and the JLA limits
-    (`jla_limits` = (lower, upper) arrays in rad, dotted) where a variant used them."""
+    (`jla_limits` = (lower, upper) arrays in rad, dotted) where a variant used them; `tracked`
+    {variant: runtime.tracking.Tracked}: the measured angles of the PID-tracked arm (thin dashed)."""
     n = robot.dof
     rows = (n + 1) // 2
     fig, axes = plt.subplots(rows, 2, figsize=(11, 1.9 * rows + 1), sharex=True, layout="constrained",
@@ -82,7 +83,10 @@ def joints_plot(runs: dict, robot, out: Path, title: str, jla_limits=None):
     for i in range(n):
         a = axes[i // 2, i % 2]
         for v, (name, run) in enumerate(runs.items()):
-            a.plot(run.t, np.degrees(run.log["q"][:, i]), color=f"C{v}", label=name)
+            a.plot(run.t, np.degrees(run.log["q"][:, i]), color=f"C{v}", label=f"{name} set point" if tracked else name)
+            if tracked and name in tracked:
+                a.plot(tracked[name].t, np.degrees(tracked[name].q[:, i]), color=f"C{v}", ls="--", lw=0.9,
+                       label=f"{name} measured (PID)")
         link = robot.model.links[i]
         lo, hi = np.degrees([link.lower, link.upper])
         q = np.degrees(np.concatenate([r.log["q"][:, i] for r in runs.values()]))
@@ -99,17 +103,25 @@ def joints_plot(runs: dict, robot, out: Path, title: str, jla_limits=None):
     axes[0, 0].legend(fontsize=7)
     if n % 2:
         axes[-1, 1].set_axis_off()
+        axes[-2, 1].xaxis.set_tick_params(labelbottom=True)
+        axes[-2, 1].set_xlabel("time [s]")
     for a in axes[-1]:
         a.set_xlabel("time [s]")
     return save(fig, out)
 
 
-def key_instants(run) -> list:
-    """[(label, step index)]: start, minimum gap over all checked pairs, end."""
-    k = int(np.argmin(run.log["gap_min"]))
-    last = len(run.t) - 1
-    out = [("start", 0), (f"minimum gap {1000 * run.log['gap_min'][k]:.0f} mm", k), ("end", last)]
-    return [(label, i) for j, (label, i) in enumerate(out) if j == 0 or i != out[j - 1][1] or label == "end"]
+def key_instants(runs: dict, most: int = 5) -> list:
+    """[(label, step index)] shared by every variant: the start, each variant's instant of minimum gap
+    over all checked pairs (so CA off and on are seen at the same instants), the end; at most `most`."""
+    last = min(len(r.t) for r in runs.values()) - 1
+    marks = {0: ["start"], last: ["end"]}
+    for name, run in runs.items():
+        k = min(int(np.argmin(run.log["gap_min"])), last)
+        marks.setdefault(k, []).append(f"{name}'s minimum gap")
+    keys = sorted(marks)
+    if len(keys) > most:                               # keep the start, the end and the first minima
+        keys = sorted(keys[:1] + keys[-1:] + [k for k in keys[1:-1]][:most - 2])
+    return [(", ".join(marks[k]), k) for k in keys]
 
 
 def _surface(a, kind, p0, p1, r, colour, alpha, res=14):
@@ -149,8 +161,9 @@ def snapshots(runs: dict, robot, out: Path, title: str, place):
     """One row per variant, one column per key instant (`key_instants`); `place(robot, q)` gives the
     world-placed arm primitives [(name, shape)] (runtime.avoidance.place_primitives). The closest pair
     of the instant is joined by a red line."""
-    rows = [(name, run, key_instants(run)) for name, run in runs.items()]
-    cols = max(len(k) for _, _, k in rows)
+    instants = key_instants(runs)
+    rows = [(name, run, instants) for name, run in runs.items()]
+    cols = len(instants)
     fig = plt.figure(figsize=(4.2 * cols, 4.2 * len(rows) + 0.6), layout="constrained")
     fig.suptitle(textwrap.fill(title, TITLE_WIDTH + 20))
     scenes = []
@@ -183,7 +196,7 @@ def snapshots(runs: dict, robot, out: Path, title: str, place):
         a.set_ylabel("y [m]", fontsize=7)
         a.set_zlabel("z [m]", fontsize=7)
         a.tick_params(labelsize=6)
-        a.set_title(f"{name}: t = {run.t[i]:.2f} s ({label})", fontsize=9)
+        a.set_title(f"{name}: t = {run.t[i]:.2f} s, gap {1000 * run.log['gap_min'][i]:.0f} mm\n({label})", fontsize=9)
     return save(fig, out)
 
 

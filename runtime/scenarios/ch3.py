@@ -356,7 +356,7 @@ def run_scenario(doc: yamlsafe.Document, out, robot, quiet: bool, started: float
         views.gaps_plot(runs, out / f"{sc.name}.png", title)
         jla = next((v.settings for v in sc.variants if v.settings.jla), None)
         views.joints_plot(runs, robot, out / f"{sc.name}_joints.png", title,
-                          (jla.jla_lower, jla.jla_upper) if jla is not None and jla.jla_lower is not None else None)
+                          (jla.jla_lower, jla.jla_upper) if jla is not None else None, tracks)
         views.snapshots(runs, robot, out / f"{sc.name}_snapshots.png", title, place_primitives)
         replay.write_replay(out / "replay.html", robot, runs, title, place_primitives)
         summary["command_wall_time_s"] = time.perf_counter() - started
