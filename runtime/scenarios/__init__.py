@@ -117,11 +117,17 @@ def write_outputs(scenario, results, summary, extras, out: Path, started: float 
     else:
         plots.surface_plot(results[0], png, title)
     written.append(png)
+    written.append(write_summary(summary, out, started))
+    return written
+
+
+def write_summary(summary: dict, out: Path, started: float | None = None) -> Path:
+    """summary.json (JSON-safe: non-finite numbers as null), with the command's wall time since
+    `started` when given; written last by every runner, atomically."""
     if started is not None:
         summary["command_wall_time_s"] = time.perf_counter() - started
     text = json.dumps(_finite(summary), indent=2, allow_nan=False) + "\n"
-    written.append(write_atomic(out / "summary.json", lambda f: f.write(text.encode())))
-    return written
+    return write_atomic(out / "summary.json", lambda f: f.write(text.encode()))
 
 
 def run_scenario(name: str, out=None, robot="rediestro", quiet: bool = False, force: bool = False) -> dict:

@@ -33,9 +33,7 @@ Outputs in DIR: summary.json ("runs": per variant the fields of the issue, plus 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
-import time
 from pathlib import Path
 
 import numpy as np
@@ -44,6 +42,7 @@ from rdm import yamlsafe
 from rdm.build import write_atomic
 from rdm.errors import RdmFault, RdmInputError
 
+from ..config import variant_documents
 from ..yamlio import Fields
 
 KIND = "configuration-control"
@@ -76,41 +75,13 @@ class Ch3Scenario:
     source: str
 
 
-def is_ch3(doc) -> bool:
-    return isinstance(doc.data, dict) and doc.data.get("kind") == KIND
-
-
 def parse(doc: yamlsafe.Document, robot) -> Ch3Scenario:
     top = Fields(doc, (), TOP, ("scenario", "kind", "initial", "trajectory"))
     name = top.string("scenario")
     top.string("kind", choices=(KIND,))
     desc = str(top.obj.get("description", "") or "")
-    variants = top.obj.get("variants") or {"default": {}}
-    if not isinstance(variants, dict) or not variants:
-        top.fail("variants", "expected a mapping of variant name -> overrides")
-    base = {k: v for k, v in doc.data.items() if k in OVERRIDABLE}
-    out = []
-    for vname, over in variants.items():
-        over = over or {}
-        if not isinstance(over, dict):
-            doc.fail(("variants", vname), "expected a mapping of overrides")
-        for k in over:
-            if k not in OVERRIDABLE:
-                doc.fail(("variants", vname, k), f"cannot be overridden (allowed: {', '.join(sorted(OVERRIDABLE))})")
-        merged = _merge(base, over)
-        lines = dict(doc.lines)
-        for path, line in doc.lines.items():
-            if len(path) > 2 and path[:2] == ("variants", vname):
-                lines[path[2:]] = line
-        out.append(_variant(yamlsafe.Document(merged, lines, doc.source), str(vname), robot))
+    out = [_variant(vdoc, str(vname), robot) for vname, vdoc in variant_documents(doc, top, OVERRIDABLE)]
     return Ch3Scenario(name, desc, out, doc.source)
-
-
-def _merge(base: dict, over: dict) -> dict:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
 
 
 def _variant(doc, vname, robot) -> Variant:
@@ -341,7 +312,7 @@ def run_scenario(doc: yamlsafe.Document, out, robot, quiet: bool, started: float
     from ..avoidance import place_primitives
     from ..files import output_dir
     from .. import replay, views
-    from . import _finite
+    from . import write_summary
     sc = parse(doc, robot)
     runs, tracks, summary = simulate(sc, robot)
     out = output_dir(out if out is not None else Path("runs") / sc.name)
@@ -359,9 +330,7 @@ def run_scenario(doc: yamlsafe.Document, out, robot, quiet: bool, started: float
                           (jla.jla_lower, jla.jla_upper) if jla is not None else None, tracks)
         views.snapshots(runs, robot, out / f"{sc.name}_snapshots.png", title, place_primitives)
         replay.write_replay(out / "replay.html", robot, runs, title, place_primitives)
-        summary["command_wall_time_s"] = time.perf_counter() - started
-        text = json.dumps(_finite(summary), indent=2, allow_nan=False) + "\n"
-        write_atomic(out / "summary.json", lambda f: f.write(text.encode()))
+        write_summary(summary, out, started)
     except OSError as e:
         raise RdmInputError("output", f"cannot write: {e.strerror}", str(out)) from None
     if not quiet:
