@@ -339,8 +339,12 @@ static void pair_members(const ca_sim *c, int p, int *ia, int *ib)
 }
 
 /* A lower bound of pair p's gap; *a, *b its shapes. Separating axes: along any unit n the gap is at
- * least |(c_b - c_a).n| minus the two half extents; n = the line of the axis midpoints, e_a, e_b. */
-static double pair_bound(const ca_sim *c, const scene *s, int p, const geo_shape **a, const geo_shape **b)
+ * least |(c_b - c_a).n| minus the two half extents; n = the line of the axis midpoints, e_a, e_b. If
+ * that is below `limit` and a flat cylinder is in the pair, also the distance of the capsule hulls (a
+ * cylinder lies inside the capsule of its axis and radius; geo_closest's exact segments branch,
+ * ~20x cheaper than the GJK a rim contact of two cylinders takes). */
+static double pair_bound(const ca_sim *c, const scene *s, int p, double limit, const geo_shape **a,
+                         const geo_shape **b)
 {
     int ia, ib, i, j;
     const double *cb, *eb, *dirs[3];
@@ -359,6 +363,14 @@ static double pair_bound(const ca_sim *c, const scene *s, int p, const geo_shape
         double g = fabs(dot3(d, dirs[j])) - half_extent((*a)->kind, s->arm_e[ia], s->arm_h[ia], (*a)->r, dirs[j])
                    - half_extent((*b)->kind, eb, hb, (*b)->r, dirs[j]);
         if (dot3(dirs[j], dirs[j]) > 0.5 && g > lb) lb = g;
+    }
+    if (lb < limit && ((*a)->kind == GEO_CYLINDER || (*b)->kind == GEO_CYLINDER)) {
+        geo_shape ha = **a, hb = **b;
+        geo_result g;
+        if (ha.kind == GEO_CYLINDER) ha.kind = GEO_CAPSULE;
+        if (hb.kind == GEO_CYLINDER) hb.kind = GEO_CAPSULE;
+        geo_closest(&ha, &hb, &g);
+        if (g.distance > lb) lb = g.distance;
     }
     return lb;
 }
@@ -477,7 +489,8 @@ static int end_row(const geo_shape *a, const geo_shape *b, int k, geo_result *g)
  * gap < self_margin, when their kind of row is enabled), and the records of ca.h (gaps, minima,
  * counts). A pair is evaluated exactly (geo_closest) only if its lower bound (pair_bound) is inside
  * its margin, or below the running minimum of its group (an obstacle, or the self pairs), so the
- * minima are exact; the others keep the lower bound in gap[]. Returns the number of rows or -1. */
+ * minima are exact; the others keep the lower bound in gap[]. Every margin is >= 0, so every pair
+ * with a negative bound is evaluated and n_overlap is exact too. Returns the number of rows or -1. */
 static int collision_rows(ca_sim *c, const frames *f, double t, int level, double *J, double *w,
                           double *target)
 {
@@ -493,7 +506,7 @@ static int collision_rows(ca_sim *c, const frames *f, double t, int level, doubl
         pair_members(c, p, &ia, &ib);
         m = ib < 0 ? c->obs[-1 - ib].soi - c->obs[-1 - ib].r : c->self_margin;
         on = ib < 0 ? c->avoid_obstacles : c->self_collision;
-        c->gap[p] = pair_bound(c, &s, p, &a, &b);
+        c->gap[p] = pair_bound(c, &s, p, m, &a, &b);
         exact[p] = c->gap[p] < m;
         if (exact[p]) {
             geo_result g;
@@ -526,18 +539,19 @@ static int collision_rows(ca_sim *c, const frames *f, double t, int level, doubl
         int lo = gi < c->nobs ? gi * c->nprim : c->nobs * c->nprim, hi = gi < c->nobs ? lo + c->nprim : np;
         double gmin = CA_FAR;
         int pmin = -1;
+        const geo_shape *a, *b;
         for (p = lo; p < hi; p++)
             if (exact[p] && c->gap[p] < gmin) gmin = c->gap[p], pmin = p;
-        for (p = lo; p < hi; p++)
-            if (!exact[p] && c->gap[p] < gmin) {
-                const geo_shape *a, *b;
-                geo_result g;
-                pair_bound(c, &s, p, &a, &b);
-                geo_closest(a, b, &g);
-                c->gap[p] = g.distance;
-                exact[p] = 1;
-                if (g.distance < gmin) gmin = g.distance, pmin = p;
-            }
+        for (p = lo; p < hi; p++) {
+            geo_result g;
+            if (exact[p] || c->gap[p] >= gmin) continue;
+            c->gap[p] = pair_bound(c, &s, p, gmin, &a, &b);      /* with the hull bound below gmin */
+            if (c->gap[p] >= gmin) continue;
+            geo_closest(a, b, &g);
+            c->gap[p] = g.distance;
+            exact[p] = 1;
+            if (g.distance < gmin) gmin = g.distance, pmin = p;
+        }
         if (gi < c->nobs) c->gap_obs[gi] = gmin;
         else c->gap_self = gmin;
         if (gmin < c->gap_min) c->gap_min = gmin, c->pair_min = pmin;
