@@ -263,6 +263,8 @@ def summarise(v: Variant, run, tracked, dt) -> dict:
              "min_distance_at_s": float(run.t[k]),
              "min_self_gap_m": float(log["gap_self"].min()),
              "min_obstacle_gap_m": [float(x) for x in log["gap_obstacle"].min(axis=0)] if run.obstacles else [],
+             "mean_position_error_m": float(np.linalg.norm(log["ep"], axis=1).mean()),
+             "mean_orientation_error_rad": float(np.linalg.norm(log["eo"], axis=1).mean()),
              "final_position_error_m": float(np.linalg.norm(log["ep"][-1])),
              "final_orientation_error_rad": float(np.linalg.norm(log["eo"][-1])),
              "max_active_rows": int(log["n_active"].max()),
