@@ -109,8 +109,9 @@ static void world_shape(const frames *f, const ca_prim *p, geo_shape *g)
     }
 }
 
-/* The frame of a primitive for the cheap lower bound: axis midpoint c, unit axis e, half length h. */
-static void axis_frame(const geo_shape *g, double *c, double *e, double *h)
+/* The frame of a primitive for the cheap lower bounds: axis midpoint c, unit axis e, half length h;
+ * returns the radius of its bounding sphere about c. */
+static double axis_frame(const geo_shape *g, double *c, double *e, double *h)
 {
     int i;
     for (i = 0; i < 3; i++) {
@@ -119,6 +120,7 @@ static void axis_frame(const geo_shape *g, double *c, double *e, double *h)
     }
     *h = sqrt(dot3(e, e));
     for (i = 0; i < 3; i++) e[i] = *h > 0.0 ? e[i] / *h : 0.0;
+    return g->kind == GEO_CYLINDER ? sqrt(*h * *h + g->r * g->r) : *h + g->r;
 }
 
 /* Half the extent of a primitive's projection on the unit direction n (its support function):
@@ -247,43 +249,60 @@ double ca_jla_weight(double lo, double hi, double buf, double w0, double q, doub
     return d < 0.0 ? 0.5 * w0 : 0.25 * w0 * (1.0 + cos(CA_PI * d / buf));
 }
 
-/* Cyclic Jacobi on M = J J^T (6 x 6 symmetric, PSD): rotations zero one off-diagonal pair at a time
- * until the off-diagonal part is below 1e-32 of the trace squared; sv = sqrt of the eigenvalues. */
+/* Jacobi on M = J J^T (6 x 6 symmetric, PSD): sweeps of 15 rotations, each zeroing one off-diagonal
+ * pair, until the off-diagonal part is below 1e-32 of the trace squared; sv = sqrt of the
+ * eigenvalues. A sweep is 5 rounds of 3 rotations on disjoint index pairs (round-robin order): a
+ * round's 3 rotation angles depend only on entries the other two leave alone, so they are computed
+ * first, side by side (their square roots and divisions overlap), then applied. */
 void ca_singular_values(const double *J, double *sv)
 {
+    static const int rounds[5][3][2] = {{{0, 1}, {2, 3}, {4, 5}}, {{0, 2}, {1, 4}, {3, 5}},
+                                        {{0, 3}, {1, 5}, {2, 4}}, {{0, 4}, {1, 3}, {2, 5}},
+                                        {{0, 5}, {1, 2}, {3, 4}}};
     double M[36], tr = 0.0;
-    int i, j, k, p, r, sweep;
+    int i, j, k, sweep, rd;
     for (i = 0; i < 6; i++)
-        for (j = 0; j < 6; j++) {
+        for (j = i; j < 6; j++) {
             double s = 0.0;
             for (k = 0; k < N; k++) s += J[i * N + k] * J[j * N + k];
-            M[i * 6 + j] = s;
+            M[i * 6 + j] = M[j * 6 + i] = s;
         }
     for (i = 0; i < 6; i++) tr += M[i * 6 + i];
     for (sweep = 0; sweep < 50; sweep++) {
         double off = 0.0;
-        for (p = 0; p < 6; p++)
-            for (r = p + 1; r < 6; r++) off += M[p * 6 + r] * M[p * 6 + r];
+        for (i = 0; i < 6; i++)
+            for (j = i + 1; j < 6; j++) off += M[i * 6 + j] * M[i * 6 + j];
         if (!(off > 1e-32 * tr * tr)) break;
-        for (p = 0; p < 6; p++)
-            for (r = p + 1; r < 6; r++) {
-                double apr = M[p * 6 + r], theta, t, cs, sn, tau;
-                if (apr == 0.0) continue;
+        for (rd = 0; rd < 5; rd++) {
+            double t[3], sn[3], tau[3];
+            for (i = 0; i < 3; i++) {                    /* the round's angles (NR's jacobi) */
+                int p = rounds[rd][i][0], r = rounds[rd][i][1];
+                double apr = M[p * 6 + r], theta, cs;
+                if (apr == 0.0) {
+                    t[i] = sn[i] = tau[i] = 0.0;
+                    continue;
+                }
                 theta = (M[r * 6 + r] - M[p * 6 + p]) / (2.0 * apr);
-                t = (theta >= 0.0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
-                cs = 1.0 / sqrt(t * t + 1.0);
-                sn = t * cs;
-                tau = sn / (1.0 + cs);
-                M[p * 6 + p] -= t * apr;                     /* M <- P^T M P, P the rotation in (p, r) */
-                M[r * 6 + r] += t * apr;
+                t[i] = (theta >= 0.0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
+                cs = 1.0 / sqrt(t[i] * t[i] + 1.0);
+                sn[i] = t[i] * cs;
+                tau[i] = sn[i] / (1.0 + cs);
+            }
+            for (i = 0; i < 3; i++) {                    /* M <- P^T M P, P the rotation in (p, r) */
+                int p = rounds[rd][i][0], r = rounds[rd][i][1];
+                double apr = M[p * 6 + r];
+                if (t[i] == 0.0) continue;
+                M[p * 6 + p] -= t[i] * apr;
+                M[r * 6 + r] += t[i] * apr;
                 M[p * 6 + r] = M[r * 6 + p] = 0.0;
                 for (k = 0; k < 6; k++) {
                     double mp = M[k * 6 + p], mr = M[k * 6 + r];
                     if (k == p || k == r) continue;
-                    M[k * 6 + p] = M[p * 6 + k] = mp - sn * (mr + tau * mp);
-                    M[k * 6 + r] = M[r * 6 + k] = mr + sn * (mp - tau * mr);
+                    M[k * 6 + p] = M[p * 6 + k] = mp - sn[i] * (mr + tau[i] * mp);
+                    M[k * 6 + r] = M[r * 6 + k] = mr + sn[i] * (mp - tau[i] * mr);
                 }
             }
+        }
     }
     for (i = 0; i < 6; i++) sv[i] = M[i * 6 + i] > 0.0 ? sqrt(M[i * 6 + i]) : 0.0;
     for (i = 1; i < 6; i++)                          /* descending */
@@ -299,8 +318,8 @@ void ca_singular_values(const double *J, double *sv)
  * their axis frames. */
 typedef struct scene {
     geo_shape arm[CA_MAX_PRIMS], obs[CA_MAX_OBS];
-    double arm_c[CA_MAX_PRIMS][3], arm_e[CA_MAX_PRIMS][3], arm_h[CA_MAX_PRIMS];
-    double obs_c[CA_MAX_OBS][3], obs_e[CA_MAX_OBS][3], obs_h[CA_MAX_OBS];
+    double arm_c[CA_MAX_PRIMS][3], arm_e[CA_MAX_PRIMS][3], arm_h[CA_MAX_PRIMS], arm_R[CA_MAX_PRIMS];
+    double obs_c[CA_MAX_OBS][3], obs_e[CA_MAX_OBS][3], obs_h[CA_MAX_OBS], obs_R[CA_MAX_OBS];
     double obs_v[CA_MAX_OBS][3], obs_a[CA_MAX_OBS][3];
 } scene;
 
@@ -309,7 +328,7 @@ static void place_scene(const ca_sim *c, const frames *f, double t, scene *s)
     int i, k;
     for (i = 0; i < c->nprim; i++) {
         world_shape(f, &c->prim[i], &s->arm[i]);
-        axis_frame(&s->arm[i], s->arm_c[i], s->arm_e[i], &s->arm_h[i]);
+        s->arm_R[i] = axis_frame(&s->arm[i], s->arm_c[i], s->arm_e[i], &s->arm_h[i]);
     }
     for (k = 0; k < c->nobs; k++) {
         const ca_obstacle *ob = &c->obs[k];
@@ -321,7 +340,7 @@ static void place_scene(const ca_sim *c, const frames *f, double t, scene *s)
             s->obs[k].p0[i] = ob->p0[i] + d[i];
             s->obs[k].p1[i] = ob->p1[i] + d[i];
         }
-        axis_frame(&s->obs[k], s->obs_c[k], s->obs_e[k], &s->obs_h[k]);
+        s->obs_R[k] = axis_frame(&s->obs[k], s->obs_c[k], s->obs_e[k], &s->obs_h[k]);
     }
 }
 
@@ -338,8 +357,9 @@ static void pair_members(const ca_sim *c, int p, int *ia, int *ib)
     }
 }
 
-/* A lower bound of pair p's gap; *a, *b its shapes. Separating axes: along any unit n the gap is at
- * least |(c_b - c_a).n| minus the two half extents; n = the line of the axis midpoints, e_a, e_b. If
+/* A lower bound of pair p's gap; *a, *b its shapes. The bounding spheres' distance if that is at
+ * least `limit` (no square root); else separating axes: along any unit n the gap is at least
+ * |(c_b - c_a).n| minus the two half extents; n = the line of the axis midpoints, e_a, e_b. If
  * that is below `limit` and a flat cylinder is in the pair, also the distance of the capsule hulls (a
  * cylinder lies inside the capsule of its axis and radius; geo_closest's exact segments branch,
  * ~20x cheaper than the GJK a rim contact of two cylinders takes). */
@@ -348,15 +368,18 @@ static double pair_bound(const ca_sim *c, const scene *s, int p, double limit, c
 {
     int ia, ib, i, j;
     const double *cb, *eb, *dirs[3];
-    double hb, d[3], dn[3], len, lb = -CA_FAR;
+    double hb, rs, d[3], dn[3], len, lb = -CA_FAR;
     pair_members(c, p, &ia, &ib);
     *a = &s->arm[ia];
     *b = ib < 0 ? &s->obs[-1 - ib] : &s->arm[ib];
     cb = ib < 0 ? s->obs_c[-1 - ib] : s->arm_c[ib];
     eb = ib < 0 ? s->obs_e[-1 - ib] : s->arm_e[ib];
     hb = ib < 0 ? s->obs_h[-1 - ib] : s->arm_h[ib];
+    rs = s->arm_R[ia] + (ib < 0 ? s->obs_R[-1 - ib] : s->arm_R[ib]);
     for (i = 0; i < 3; i++) d[i] = cb[i] - s->arm_c[ia][i];
-    len = sqrt(dot3(d, d));
+    len = dot3(d, d);
+    if (rs + limit <= 0.0 || len >= (rs + limit) * (rs + limit)) return sqrt(len) - rs;
+    len = sqrt(len);
     for (i = 0; i < 3; i++) dn[i] = len > 0.0 ? d[i] / len : 0.0;
     dirs[0] = dn, dirs[1] = s->arm_e[ia], dirs[2] = eb;
     for (j = 0; j < 3; j++) {
