@@ -410,3 +410,14 @@ def test_trajectory_rows():
     W = (R2 - R1) / 0.02 @ Rm.T                                  # skew(omega)
     assert np.allclose([W[2, 1], W[0, 2], W[1, 0]], traj[100, CT_W:CT_W + 3], atol=1e-4)
     assert np.allclose(traj[100, CT_W:CT_W + 3], [0, math.pi / 4 / 2.0, 0])
+
+
+def test_non_finite_rate_stops_the_run():
+    """A NaN in the trajectory makes qdot NaN: ca_run stops there (the bit-pattern check) and says why."""
+    rob = robot("rediestro")
+    P, R, _, _ = rob.pose_jacobian_jdot(Q_ISO, np.zeros(7))
+    traj = line_trajectory(P, R, P + [0.05, 0, 0], R, 0.5)
+    traj[20, CT_V] = float("nan")
+    run = ConfigurationControl(rob, Settings()).run(Q_ISO, traj)
+    assert len(run.t) == 20 and run.fault.startswith("qdot[") and "not finite at t = 0.2 s" in run.fault
+    assert np.all(np.isfinite(run.log["q"]))

@@ -8,8 +8,9 @@
  *               level: velocities and J-dot q-dot of material points), 3.3.1-3.3.2
  *   primitives  world_shape, axis_frame: every arm primitive placed in the base frame, obstacles
  *               moved by obstacle_motion
- *   pairs       collision_rows: every arm primitive x every obstacle and every self pair; a
- *               separating-axis lower bound first, geo_closest (geometry.c, exact) only where it can matter
+ *   pairs       collision_rows: every arm primitive x every obstacle and every self pair; cheap lower
+ *               bounds first (pair_bound: bounding spheres, separating axes, capsule hulls),
+ *               geo_closest (geometry.c, exact) only where it can matter
  *   rows        add_row: J_c = -u^T (J^c_a(p_a) - J^c_b(p_b)) (3.3.13-3.3.15), W_c (3.3.16), targets
  *   solve       ca_vel_step: (3.3.7-3.3.11) + JLA (2.4.4) + W_v (§A.3), Cholesky (rt_chol_solve)
  *   loop        ca_run: Euler q += dt qdot, one log row per step
