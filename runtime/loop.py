@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -35,6 +35,7 @@ class Result:
     config: RunConfig
     steps: int
     dt_clamped: int
+    pairs: list = field(default_factory=list)   # (name, name) of each collision pair (log pair_min)
 
     @property
     def t(self):
@@ -126,13 +127,14 @@ def run_log(core, s, tk, cols: dict, width: int) -> tuple[dict, int, float]:
 
 def collision_summary(res) -> dict:
     """summary.json's collision fields of a run with a collision model (the log's gap_min column):
-    min_distance_m over all checked pairs and instants (< 0: overlap), collision_steps (instants with
-    an overlap), max_active_rows; {} without one."""
+    min_distance_m over all checked pairs and instants (< 0: overlap) and its closest_pair
+    ("link4/2 - ball"), collision_steps (instants with an overlap), max_active_rows; {} without one."""
     gap = res.log.get("gap_min")
     if gap is None or not len(gap) or not np.isfinite(gap).any():
         return {}
-    return {"min_distance_m": float(np.nanmin(gap)), "collision_steps": int(np.sum(gap < 0.0)),
-            "max_active_rows": int(res.log["n_active"].max())}
+    k = int(np.nanargmin(gap))
+    return {"min_distance_m": float(gap[k]), "closest_pair": " - ".join(res.pairs[int(res.log["pair_min"][k])]),
+            "collision_steps": int(np.sum(gap < 0.0)), "max_active_rows": int(res.log["n_active"].max())}
 
 
 def fault_text(ffi, s) -> str | None:
@@ -215,4 +217,5 @@ class Simulation:
     def run(self) -> Result:
         out, nrows, wall = run_log(self.core, self.s, self.tk, self.cols, self.width)
         return Result(self.cfg.name, out, self.plan, self.C, wall, float(out["t"][-1]) if nrows else 0.0,
-                      fault_text(self.core.ffi, self.s), self.cfg, int(self.s.c_steps), int(self.s.c_dt_clamped))
+                      fault_text(self.core.ffi, self.s), self.cfg, int(self.s.c_steps), int(self.s.c_dt_clamped),
+                      list(self.avoidance.pairs) if self.avoidance else [])

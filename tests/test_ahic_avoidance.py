@@ -38,6 +38,7 @@ def test_without_rows_the_ball_overlaps_the_elbow(runs):
     cs = collision_summary(off)
     assert off.fault is None and cs["max_active_rows"] == 0
     assert cs["min_distance_m"] < -0.04 and cs["collision_steps"] > len(off.t) / 2
+    assert cs["closest_pair"].startswith("link4/") and cs["closest_pair"].endswith(" - ball")
 
 
 def test_with_rows_no_overlap_and_the_forces_kept(runs):

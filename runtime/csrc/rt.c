@@ -945,6 +945,7 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
         row[LG_seg] = s->c_seg;
         row[LG_nstuck] = nst;
         row[LG_gap_min] = s->ca ? s->ca->gap_min : NAN;
+        row[LG_pair_min] = s->ca ? s->ca->pair_min : -1;
         row[LG_n_active] = s->ca ? s->ca->n_active : 0;
         for (i = 0; i < N; i++) {
             row[LG_q + i] = s->q[i];

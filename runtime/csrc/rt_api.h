@@ -43,6 +43,7 @@ enum rt_jref_layout { JR_t = 0, JR_q = 1, JR_qd = 1 + RT_N, JR_WIDTH = 1 + 2 * R
 enum rt_log_scalars {
     LG_t, LG_seg, LG_nstuck,
     LG_gap_min,                 /* minimum gap over the checked collision pairs [m] (NaN without CA) */
+    LG_pair_min,                /* its pair (index in the ca_sim's pair order; -1 without CA) */
     LG_n_active,                /* active collision rows in the RR */
     LG_SCALARS
 };
