@@ -157,3 +157,42 @@ def test_bad_input_is_one_line_naming_the_field(red, edit, field, problem):
     with pytest.raises(RdmInputError) as ei:
         track(red, **args)
     assert ei.value.field == field and problem in ei.value.problem and "\n" not in str(ei.value)
+
+
+def test_joint_pid_step_is_the_stated_law_with_the_clamp(red):
+    """rt.c mode 2, one step at a time: tau = Kp e + Ki I + Kd (v qd_ref - qdm) with e = q_ref - qm,
+    I += dt e clamped to |Ki I| <= i_max, q_ref/qd_ref interpolated linearly between the table's rows
+    (held, at rest, outside)."""
+    from runtime.core import load_core
+    from runtime.layout import enum
+    core = load_core(red)
+    ffi, lib = core.ffi, core.lib
+    jr = enum("rt_jref_layout", 7)
+    table = np.zeros((2, jr["JR_WIDTH"]))
+    table[:, jr["JR_t"]] = [0.0, 1.0]
+    table[1, jr["JR_q"]:jr["JR_q"] + 7] = 0.5
+    table[:, jr["JR_qd"]:jr["JR_qd"] + 7] = [[0.1] * 7, [0.3] * 7]
+    kp, ki, kd, imax = np.arange(1, 8) * 10.0, np.arange(1, 8) * 3.0, np.arange(1, 8) * 1.0, np.full(7, 2.0)
+    qm, qdm = Q0 * 0.0 + 0.05, np.full(7, 0.02)
+    for v in (0, 1):
+        s = ffi.new("rt_sim *")
+        s.mode, s.njref, s.jref, s.dt_max = 2, 2, ffi.cast("double *", ffi.from_buffer(table)), 1.0
+        s.RC = list(np.eye(3).ravel())
+        s.pid_kp, s.pid_ki, s.pid_kd, s.pid_imax, s.pid_vref = list(kp), list(ki), list(kd), list(imax), v
+        lib.rt_reset(s, 0.0, ffi.cast("double *", ffi.from_buffer(qm.copy())), ffi.cast("double *", ffi.from_buffer(qdm.copy())))
+        I, tprev = np.zeros(7), None
+        for t in (0.0, 0.25, 0.5, 0.9, 1.5, 3.0):
+            tau = np.zeros(7)
+            dt = 0.0 if tprev is None else t - tprev
+            assert lib.rt_ctrl_step(s, t, dt, ffi.cast("double *", ffi.from_buffer(qm)),
+                                    ffi.cast("double *", ffi.from_buffer(qdm)),
+                                    ffi.cast("double *", ffi.from_buffer(np.zeros(6))),
+                                    ffi.cast("double *", ffi.from_buffer(tau))) == 0
+            q_ref = np.full(7, 0.5 * min(t, 1.0))
+            qd_ref = np.full(7, 0.1 + 0.2 * t) if t < 1.0 else np.zeros(7)
+            e = q_ref - qm
+            I = np.clip(I + dt * e, -imax / ki, imax / ki)
+            np.testing.assert_allclose(tau, kp * e + ki * I + kd * (v * qd_ref - qdm), rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(list(s.c_qref), q_ref, rtol=1e-12, atol=1e-15)
+            tprev = t
+        assert np.all(np.abs(ki * I) == imax)                                  # the clamp was reached

@@ -454,13 +454,14 @@ static void inverse_dynamics(const rt_sim *s, const double *qm, const double *qd
 }
 
 /* The joint reference at t (mode 2): linear interpolation between the rows of the table (enum
- * rt_jref_layout, times increasing); before the first and after the last row its angles hold, at rest. */
+ * rt_jref_layout, njref >= 1 rows, times increasing); before the first and after the last row its
+ * angles hold, at rest. */
 static void joint_reference(const rt_sim *s, double t, double *q, double *qd)
 {
     const double *a = s->jref, *b;
     int lo = 0, hi = s->njref - 1, i;
     double u;
-    if (t <= a[JR_t] || t >= a[hi * JR_WIDTH + JR_t]) {
+    if (hi == 0 || t < a[JR_t] || t > a[hi * JR_WIDTH + JR_t]) {
         if (t > a[JR_t]) a += hi * JR_WIDTH;
         for (i = 0; i < N; i++) {
             q[i] = a[JR_q + i];
@@ -468,7 +469,7 @@ static void joint_reference(const rt_sim *s, double t, double *q, double *qd)
         }
         return;
     }
-    while (hi - lo > 1) {                 /* a[lo].t <= t < a[hi].t */
+    while (hi - lo > 1) {                 /* a[lo].t <= t <= a[hi].t */
         int mid = (lo + hi) / 2;
         if (a[mid * JR_WIDTH + JR_t] <= t) lo = mid;
         else hi = mid;
