@@ -164,3 +164,21 @@ def test_bad_scenario_is_one_line(tmp_path, capsys, extra, message):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and message in err, err
     assert not out.exists()                                      # nothing written
+
+
+def test_tracking_fault_writes_everything_then_exits_3(tmp_path, capsys):
+    """A line that takes q6 past the plant's 170 deg hard limit: the PID-tracked run stops, every output
+    is written, then one `rdm: fault:` line and exit status 3 (as the AHIC scenarios)."""
+    text = ("scenario: limit\nkind: configuration-control\n"
+            "initial: {q_deg: [0, -11.01, 91.94, 113.93, -2.26, 150.25, 63.76]}\n"
+            "trajectory: {duration_s: 3, move_mm: [-650, 0, 0]}\n"
+            "settings: {wp: 400, wo: 0, wv: 1, self_collision: false}\ntrack: true\n")
+    p = tmp_path / "limit.yaml"
+    p.write_text(text)
+    out = tmp_path / "o"
+    assert cli.main(["simulate", str(p), "--out", str(out)]) == 3
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "rdm: fault: limit/default: tracking:" in err and "hard limit" in err, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert "hard limit" in summary["runs"]["default"]["fault"]
+    assert (out / "replay.html").exists() and (out / "log_default.npz").exists()
