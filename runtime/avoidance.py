@@ -188,7 +188,7 @@ def self_pairs(model) -> list:
             for i, pa in enumerate(prims) if pa.body == a for j, pb in enumerate(prims) if pb.body == b]
 
 
-def _frame_of(robot, q, body: str):
+def frame_of(robot, q, body: str):
     """(o, R) of a body's frame at q (the base: the identity)."""
     i = robot.body_index(body)
     if i == 0:
@@ -506,7 +506,7 @@ class ConfigurationControl:
 
     def _point(self, q, qd, body, p):
         """(p, pdot, J, Jdot qd) of the material point of `body` now at p (base axes)."""
-        o, R = _frame_of(self.robot, q, body)
+        o, R = frame_of(self.robot, q, body)
         return self.robot.point_kinematics(q, qd, body, R.T @ (p - o))
 
     def _weight(self, gap, margin):

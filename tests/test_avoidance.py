@@ -9,7 +9,7 @@ import pytest
 
 from conftest import get_robot
 from rdm.errors import RdmInputError
-from runtime.avoidance import (CT_P, CT_R, CT_V, CT_W, CT_WIDTH, ConfigurationControl, Settings, _frame_of, end_points,
+from runtime.avoidance import (CT_P, CT_R, CT_V, CT_W, CT_WIDTH, ConfigurationControl, Settings, frame_of, end_points,
                                hold_trajectory, line_trajectory, parallel_blend, place_primitives)
 from runtime.core import double_ptr
 from runtime.geometry import closest_full
@@ -145,8 +145,8 @@ def core_distance(cc, p, xa, xb, t, q, q0, t0):
     npr = len(cc.prims)
 
     def carried(body, c):
-        o0, R0 = _frame_of(cc.robot, q0, body)
-        o, R = _frame_of(cc.robot, q, body)
+        o0, R0 = frame_of(cc.robot, q0, body)
+        o, R = frame_of(cc.robot, q, body)
         return o + R @ (R0.T @ (c - o0))
     if p < len(cc.obstacles) * npr:
         i, ob = p % npr, cc.obstacles[p // npr]
