@@ -8,7 +8,8 @@ MAX_FRAMES frames per run, the instant of the minimum gap always among them), wi
 play/pause, a variant selector and orbiting by mouse drag (wheel: zoom). It draws on a <canvas> by
 orthographic projection in painter's order (far shapes first): a sphere is a disc, a capsule a
 round-capped stroke, a cylinder its two end ellipses joined by their tangent band (exact silhouettes
-under orthographic projection). The closest pair of each frame is joined by a red line. When it has
+under orthographic projection); a long one is sorted and drawn in pieces of about 12 cm, so that it
+passes in front of and behind the links it crosses. The closest pair of each frame is joined by a red line. When it has
 drawn a frame the page sets `document.body.dataset.drawn` to the number of arm primitives and
 obstacles drawn (and `dataset.soi` to the number of SOIs), which tests/test_replay.py reads; the
 address may name the first view, `replay.html#run=1&frame=40`.
@@ -100,6 +101,7 @@ const infoEl = document.getElementById("info");
 let run = 0, frame = 0, az = -1.0, el = 0.38, zoom = 1, playing = false, t0 = 0, f0 = 0;
 D.runs.forEach((r, i) => { const o = document.createElement("option"); o.value = i; o.textContent = r.name; sel.appendChild(o); });
 const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+const PIECE = 0.12, MAX_PIECES = 16;      // m: long primitives are sorted and drawn in pieces of about this
 function bounds() {
   let lo = [1e9, 1e9, 1e9], hi = [-1e9, -1e9, -1e9];
   for (const r of D.runs) for (const f of r.frames) for (let k = 0; k < f.length; k += 3)
@@ -123,34 +125,45 @@ function shade(hex, f) {
   const n = parseInt(hex.slice(1), 16), c = [n >> 16, (n >> 8) & 255, n & 255];
   return "rgb(" + c.map(v => Math.round(f > 1 ? v + (255 - v) * (f - 1) : v * f)).join(",") + ")";
 }
-function drawShape(C, sh, a, b, R, col, ghost) {
+function drawShape(C, it) {
+  // one piece of a primitive: a sphere; a capsule or cylinder between a and b (screen), with the real
+  // ends' caps where capA / capB (long primitives are drawn in pieces so that painter's order holds)
+  const {sh, R, col, ghost, capA, capB} = it;
   const w = R * C.s, edge = shade(col, 0.55);
   cx.globalAlpha = ghost ? 0.13 : 1;
   cx.lineWidth = 1.2;
   cx.fillStyle = col; cx.strokeStyle = ghost ? col : edge;
-  const dx = b[0] - a[0], dy = b[1] - a[1], L = Math.hypot(dx, dy);
+  const dx = it.b[0] - it.a[0], dy = it.b[1] - it.a[1], L = Math.hypot(dx, dy);
+  // pieces overlap by a pixel at the joints they share, so that anti-aliasing leaves no seam
+  const lap = (p, sgn) => L > 1e-9 ? [p[0] + sgn * dx / L, p[1] + sgn * dy / L, p[2]] : p;
+  const a = capA ? it.a : lap(it.a, -1), b = capB ? it.b : lap(it.b, 1);
+  const disc = (p, r) => { cx.beginPath(); cx.arc(p[0], p[1], r, 0, 2 * Math.PI); };
   if (sh.kind === 0 || (sh.kind === 1 && L < 1e-9)) {
-    cx.beginPath(); cx.arc(a[0], a[1], w, 0, 2 * Math.PI); cx.fill(); cx.stroke();
-    if (!ghost) { cx.fillStyle = shade(col, 1.35); cx.beginPath(); cx.arc(a[0] - w / 3, a[1] - w / 3, w / 4, 0, 2 * Math.PI); cx.fill(); }
+    disc(a, w); cx.fill(); cx.stroke();
+    if (!ghost) { cx.fillStyle = shade(col, 1.35); disc([a[0] - w / 3, a[1] - w / 3], w / 4); cx.fill(); }
   } else if (sh.kind === 1) {
-    cx.lineCap = "round";
-    cx.strokeStyle = edge; cx.lineWidth = 2 * w + 2.4;
-    if (!ghost) { cx.beginPath(); cx.moveTo(a[0], a[1]); cx.lineTo(b[0], b[1]); cx.stroke(); }
-    cx.strokeStyle = col; cx.lineWidth = 2 * w;
-    cx.beginPath(); cx.moveTo(a[0], a[1]); cx.lineTo(b[0], b[1]); cx.stroke();
+    const band = (width, colour) => {
+      cx.lineCap = "butt"; cx.strokeStyle = colour; cx.lineWidth = width;
+      cx.beginPath(); cx.moveTo(a[0], a[1]); cx.lineTo(b[0], b[1]); cx.stroke();
+    };
+    const ends = [capA ? a : null, capB ? b : null].filter(p => p);
+    if (!ghost) { cx.fillStyle = edge; ends.forEach(p => { disc(p, w + 1.2); cx.fill(); }); band(2 * w + 2.4, edge); }
+    cx.fillStyle = col; ends.forEach(p => { disc(p, w); cx.fill(); }); band(2 * w, col);
   } else {
     const ux = L > 1e-9 ? dx / L : 1, uy = L > 1e-9 ? dy / L : 0, nx = -uy * w, ny = ux * w;
-    const ax3 = sh.axis, cosv = Math.abs(dot(ax3, C.d)), rot = Math.atan2(uy, ux);
-    const [far, near] = a[2] < b[2] ? [a, b] : [b, a];
-    const ell = (p) => { cx.beginPath(); cx.ellipse(p[0], p[1], Math.max(w * cosv, 0.01), w, rot, 0, 2 * Math.PI); };
-    ell(far); cx.fill(); if (!ghost) cx.stroke();
+    const facing = dot(sh.axis, C.d), rot = Math.atan2(uy, ux);
+    const ell = (p) => { cx.beginPath(); cx.ellipse(p[0], p[1], Math.max(w * Math.abs(facing), 0.01), w, rot, 0, 2 * Math.PI); };
+    // the cap at a faces -axis, at b +axis: a cap facing away is part of the silhouette, drawn first
+    const caps = [[capA, a, -facing], [capB, b, facing]].filter(c => c[0]);
+    caps.filter(c => c[2] <= 0).forEach(c => { ell(c[1]); cx.fill(); if (!ghost) cx.stroke(); });
     cx.beginPath(); cx.moveTo(a[0] + nx, a[1] + ny); cx.lineTo(b[0] + nx, b[1] + ny);
     cx.lineTo(b[0] - nx, b[1] - ny); cx.lineTo(a[0] - nx, a[1] - ny); cx.closePath(); cx.fill();
     if (!ghost) {
       cx.beginPath(); cx.moveTo(a[0] + nx, a[1] + ny); cx.lineTo(b[0] + nx, b[1] + ny);
       cx.moveTo(a[0] - nx, a[1] - ny); cx.lineTo(b[0] - nx, b[1] - ny); cx.stroke();
     }
-    cx.fillStyle = ghost ? col : shade(col, 1.25); ell(near); cx.fill(); if (!ghost) cx.stroke();
+    cx.fillStyle = ghost ? col : shade(col, 1.25);
+    caps.filter(c => c[2] > 0).forEach(c => { ell(c[1]); cx.fill(); if (!ghost) cx.stroke(); });
   }
   cx.globalAlpha = 1;
 }
@@ -178,15 +191,25 @@ function draw() {
   const items = [];
   R.shapes.forEach((sh, k) => {
     const p0 = f.slice(6 * k, 6 * k + 3), p1 = f.slice(6 * k + 3, 6 * k + 6);
-    const e = [p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]], n = Math.hypot(...e) || 1;
-    const it = {sh: Object.assign({}, sh, {axis: e.map(v => v / n)}), a: proj(C, p0), b: proj(C, p1)};
-    const depth = (it.a[2] + it.b[2]) / 2;
-    items.push(Object.assign({R: sh.r, col: D.colours[sh.group], ghost: false, depth}, it));
-    if (sh.soi && sh.soi > sh.r) items.push(Object.assign({R: sh.soi, col: D.colours.obstacle, ghost: true, depth: depth + 1e-6}, it));
+    const e = [p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]], n = Math.hypot(...e);
+    const s = Object.assign({}, sh, {axis: e.map(v => v / (n || 1))});
+    const col = D.colours[sh.group];
+    const pieces = sh.kind === 0 ? 1 : Math.min(MAX_PIECES, Math.max(1, Math.ceil(n / PIECE)));
+    for (let j = 0; j < pieces; j++) {
+      const at = (u) => proj(C, [0, 1, 2].map(i => p0[i] + u * e[i]));
+      const a = at(j / pieces), b = at((j + 1) / pieces);
+      items.push({sh: s, k, a, b, R: sh.r, col, ghost: false, capA: j === 0, capB: j === pieces - 1,
+                  depth: (a[2] + b[2]) / 2});
+    }
+    if (sh.soi && sh.soi > sh.r) {           // the SOI in one piece (overlapping translucent pieces would band)
+      const a = proj(C, p0), b = proj(C, p1);
+      items.push({sh: s, k, a, b, R: sh.soi, col: D.colours.obstacle, ghost: true, capA: true, capB: true,
+                  depth: (a[2] + b[2]) / 2 + 1e-6});
+    }
   });
   items.sort((x, y) => x.depth - y.depth);
-  let drawn = 0, soi = 0;
-  for (const it of items) { drawShape(C, it.sh, it.a, it.b, it.R, it.col, it.ghost); it.ghost ? soi++ : drawn++; }
+  const drawn = new Set(), soi = new Set();
+  for (const it of items) { drawShape(C, it); (it.ghost ? soi : drawn).add(it.k); }
   const cl = R.close[frame];
   if (cl) {
     const a = proj(C, cl.slice(0, 3)), b = proj(C, cl.slice(3, 6));
@@ -195,7 +218,7 @@ function draw() {
   }
   tlab.textContent = "t = " + R.t[frame].toFixed(2) + " s";
   infoEl.textContent = R.name + ": " + R.info[frame] + "   (drag: orbit, wheel: zoom)";
-  document.body.dataset.drawn = drawn; document.body.dataset.soi = soi;
+  document.body.dataset.drawn = drawn.size; document.body.dataset.soi = soi.size;
   document.body.dataset.frame = frame; document.body.dataset.variant = R.name;
 }
 function resize() { cv.width = window.innerWidth; cv.height = window.innerHeight; draw(); }
