@@ -111,7 +111,8 @@ typedef struct ca_sim {
     double dt;                  /* step of ca_run; ca_time_step evaluates step k at t = k dt */
     /* ---- outputs of the last ca_rows / ca_vel_step ---- */
     int npairs;
-    double gap[512];            /* per pair: the gap if evaluated, else a lower bound above its margin */
+    double gap[512];            /* per pair: the gap if evaluated, else a lower bound (>= its margin and
+                                   >= its group's minimum: ca.c collision_rows) */
     double gap_min, gap_self, gap_obs[8];
     int pair_min, n_active, n_overlap;
     double cond, sigma_min, wv_now;
