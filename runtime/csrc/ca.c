@@ -539,7 +539,7 @@ static int collision_rows(ca_sim *c, const frames *f, double t, int level, doubl
             if (on && g.distance < m) {
                 double beta = parallel_blend(&s, ia, ib);
                 int k;
-                if (nr + 5 > CA_MAX_ROWS) {
+                if (nr + (beta < 1.0) + (beta > 0.0 ? 4 : 0) > CA_MAX_ROWS) {
                     snprintf(c->msg, sizeof c->msg, "more than %d active collision rows at t = %g s",
                              CA_MAX_ROWS, t);
                     return -1;
