@@ -87,29 +87,24 @@ def step_set(rec: Recorded) -> tuple:
     return make([KIND[p.kind] for p in cc.prims], prims, [KIND[o.kind] for o in cc.obstacles], obs, cc.self_pairs)
 
 
-def evaluated(rec: Recorded, step: tuple) -> np.ndarray:
-    """(S, pairs) bool: the pairs ca.c evaluated by geo_closest at each recorded step, read back from the
-    C (ca_rows at the step's (t, q): its gap[] holds the exact distance of an evaluated pair and a lower
-    bound of the others, so the evaluated ones are those whose gap equals the exact distance)."""
+NEAR = 0.1      # m: "near" cylinder pairs (6.4 a step in this run; about as many as ca.c's culls pass on)
+
+
+def distances(rec: Recorded, step: tuple) -> np.ndarray:
+    """(S, pairs): the exact gap of every pair at each recorded step (runtime.geometry)."""
     from runtime.geometry import closest_arrays
     ka, kb, A, B, _ = step
-    cc, run = rec.control, rec.run
-    S, M = len(run.t), len(ka)
-    exact, _ = closest_arrays(np.tile(ka, S), A[:S].reshape(-1, 7), np.tile(kb, S), B[:S].reshape(-1, 7))
-    gaps = np.empty((S, M))
-    for k, (t, q) in enumerate(zip(run.t, run.log["q"])):
-        cc.rows(t, q)
-        gaps[k] = list(cc.c.gap)[:M]
-    return gaps == exact[:, 0].reshape(S, M)
+    S = len(rec.run.t)
+    out, _ = closest_arrays(np.tile(ka, S), A[:S].reshape(-1, 7), np.tile(kb, S), B[:S].reshape(-1, 7))
+    return out[:, 0].reshape(S, len(ka))
 
 
 def near_set(rec: Recorded, step: tuple) -> tuple:
-    """The cylinder-cylinder pairs the recorded steps evaluate by geo_closest (`evaluated`: those the
-    step's cull lets through), POOL of them taken evenly, as a one-pair set: what the CA step's
-    geo_closest calls cost, apart from the far pairs the cull skips."""
+    """The cylinder-cylinder pairs closer than NEAR at the recorded steps, POOL of them taken evenly, as a
+    one-pair set: what the geo_closest calls cost that no cheap bound can skip."""
     from .coal_cpp import POOL
     ka, kb, A, B, _ = step
-    s, j = np.nonzero(evaluated(rec, step) & (ka == 2) & (kb == 2))
+    s, j = np.nonzero((distances(rec, step) < NEAR) & (ka == 2) & (kb == 2))
     pick = np.linspace(0, len(s) - 1, POOL).round().astype(int)
     return np.array([2]), np.array([2]), A[s[pick], j[pick]][:, None], B[s[pick], j[pick]][:, None], False
 

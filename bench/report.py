@@ -384,8 +384,8 @@ def pairs_section(R):
            "`coal::ComputeDistance` per pair (coal's fastest path); *tight*: the functor at tolerance 1e-9 "
            "(ours is exact for sphere/capsule pairs and sphere-cylinder, GJK to a 1e-13 relative gap otherwise). "
            "*rediestro-step*: all the pairs of one collision-avoidance step at the recorded steps of the next "
-           "section (no cull); *rediestro-near*: the cylinder-cylinder pairs among them that the step's cull "
-           "lets through to `geo_closest` (read back from ca.c: the ones the step pays for). "
+           "section (no cull); *rediestro-near*: the cylinder-cylinder pairs among them closer than 0.1 m "
+           "(the ones no cheap bound can skip). "
            f"Ratio = the faster of coal's two default-tolerance paths / ours (`{P['flags']}`); "
            f"target ≥ {PAIR_TARGET:g}×.", "",
            "| pairs | per call | ours ns | ours native ns | coal::distance ns | coal functor ns | coal tight ns "
@@ -458,7 +458,7 @@ def avoidance_section(R):
         out.append(f"| for scale: all {A['pairs']} pairs of a step by geo_closest, no cull (pairs section) | "
                    f"{allp / 1000:.2f} | — | — | — |")
     if near:
-        out.append(f"| for scale: one cylinder-cylinder pair the cull lets through (`rediestro-near`, pairs section) | "
+        out.append(f"| for scale: one cylinder-cylinder pair closer than 0.1 m (`rediestro-near`, pairs section) | "
                    f"{near / 1000:.2f} | — | — | — |")
     out += ["", f"Target met: {_yes(A['median_us'] <= CA_TARGET_US)}.{_separately(A)}", ""]
     return out

@@ -188,7 +188,8 @@ def test_coal_pairs_same_distances_as_ours(tmp_path):
 def test_avoidance_step_times_the_pairs_the_loop_checks(tmp_path):
     """bench/avoidance.py: the recorded REDIESTRO run has active rows and no overlap; the `rediestro-step`
     pair set holds the pairs the C loop checked (its exact per-step minimum gap and per-obstacle minima
-    are the minima of these pairs' distances); coal agrees with ours on them; the step is timed."""
+    are the minima of these pairs' distances, its row count the pairs inside their margins); the near
+    set is near cylinder pairs; coal agrees with ours on both; the step is timed."""
     from bench import avoidance, coal_cpp
     from runtime.geometry import closest_arrays
     rec = avoidance.record()
@@ -197,15 +198,18 @@ def test_avoidance_step_times_the_pairs_the_loop_checks(tmp_path):
     ka, kb, A, B, shared = avoidance.step_set(rec)
     P, M = len(rec.control.prims), len(ka)
     assert shared and M == len(rec.control.pairs) and S <= harness.POOL
-    out, _ = closest_arrays(np.tile(ka, S), A[:S].reshape(-1, 7), np.tile(kb, S), B[:S].reshape(-1, 7))
-    d = out[:, 0].reshape(S, M)
+    d = avoidance.distances(rec, (ka, kb, A, B, shared))
     assert np.allclose(d.min(axis=1), run.log["gap_min"], rtol=0, atol=1e-12)
     for k in range(len(rec.control.obstacles)):
         assert np.allclose(d[:, k * P:(k + 1) * P].min(axis=1), run.log["gap_obstacle"][:, k], rtol=0, atol=1e-12)
-    ev = avoidance.evaluated(rec, (ka, kb, A, B, shared))   # the pairs the C evaluated: the minima among them
-    assert ev[np.arange(S), run.log["pair_min"]].all() and 0 < ev.sum() < ev.size
+    cc = rec.control                                     # the pairs inside their margins are the rows
+    margin = np.array([ob.soi - ob.radius for ob in cc.obstacles for _ in cc.prims]
+                      + [cc.settings.self_margin] * len(cc.self_pairs))
+    assert np.array_equal((d < margin).sum(axis=1), run.log["n_active"])
     nka, nkb, nA, nB, nshared = avoidance.near_set(rec, (ka, kb, A, B, shared))
     assert nA.shape == (harness.POOL, 1, 7) and not nshared and list(nka) == list(nkb) == [2]
+    near = closest_arrays(np.full(harness.POOL, 2), nA[:, 0], np.full(harness.POOL, 2), nB[:, 0])[0][:, 0]
+    assert near.max() < avoidance.NEAR and len(np.unique(nA[:, 0], axis=0)) > 100
     pytest.importorskip("coal")
     sets = {"rediestro-step": (ka, kb, A, B, shared), "rediestro-near": (nka, nkb, nA, nB, nshared)}
     chk = coal_cpp.check(coal_cpp.Build().wait(), coal_cpp.build_ours(), coal_cpp.write_sets(sets, tmp_path), sets)
