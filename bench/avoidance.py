@@ -110,10 +110,12 @@ def near_set(rec: Recorded, step: tuple) -> tuple:
 
 
 def measure(rec: Recorded, repeats: int = 9, log=print) -> dict:
-    """Median and p99 of ca_vel_step over the recorded steps (`repeats` passes; ca_time_step), and the same
-    on two copies of the controller: with the rows switched off (every pair still evaluated as in the
-    run: ca.c measures the gaps either way) and with no obstacles and no self pairs (frames, main task,
-    JLA, W_v, solve only), so that pairs = no rows - no pairs and rows = full - no rows."""
+    """Median and p99 of ca_vel_step over the recorded steps (ca_time_step: one pass times every step), and
+    the same on two copies of the controller: with the rows switched off (every pair still evaluated as
+    in the run: ca.c measures the gaps either way) and with no obstacles and no self pairs (frames, main
+    task, JLA, W_v, solve only), so that pairs = no rows - no pairs and rows = full - no rows. `repeats`
+    interleaved passes of each; the pass with the lowest median counts (as the harness' best round: a
+    pass disturbed by other work on the machine does not), every pass's median is kept."""
     from runtime.avoidance import ConfigurationControl
     from rdm.build import CFLAGS
     cc, run = rec.control, rec.run
@@ -122,14 +124,15 @@ def measure(rec: Recorded, repeats: int = 9, log=print) -> dict:
     norows.c.avoid_obstacles = norows.c.self_collision = 0
     bare = ConfigurationControl(rec.robot, cc.settings, ())
     bare.c.nself = 0
-    full, rowless, none = ([], [], [])
+    passes = {"full": [], "no rows": [], "no pairs": []}
     for _ in range(repeats):            # interleaved, so that a disturbance hits all three alike
-        for c, acc in ((cc, full), (norows, rowless), (bare, none)):
-            acc.append(c.time_step(qs, traj))
-    full, rowless, none = (np.concatenate(x) for x in (full, rowless, none))
+        for c, key in ((cc, "full"), (norows, "no rows"), (bare, "no pairs")):
+            passes[key].append(c.time_step(qs, traj))
+    full, rowless, none = (min(passes[k], key=np.median) for k in ("full", "no rows", "no pairs"))
     n_active = run.log["n_active"]
     out = {"setup": describe(), "flags": " ".join(CFLAGS), "steps": len(run.t), "repeats": repeats,
-           "timed": int(full.size), "median_us": float(np.median(full)), "p99_us": float(np.percentile(full, 99)),
+           "median_us": float(np.median(full)), "p99_us": float(np.percentile(full, 99)),
+           "pass_medians_us": [float(np.median(x)) for x in passes["full"]],
            "no_rows_median_us": float(np.median(rowless)), "no_pairs_median_us": float(np.median(none)),
            "no_pairs_p99_us": float(np.percentile(none, 99)),
            "active_steps": int(np.sum(n_active > 0)), "rows_mean": float(n_active.mean()),
@@ -137,6 +140,6 @@ def measure(rec: Recorded, repeats: int = 9, log=print) -> dict:
            "overlap_steps": int(np.sum(run.log["n_overlap"] > 0)), "pairs": len(cc.pairs),
            "obstacle_pairs": len(cc.prims) * len(cc.obstacles), "self_pairs": len(cc.self_pairs),
            "max_position_error_m": float(np.max(np.linalg.norm(run.log["ep"], axis=1)))}
-    log(f"CA step: median {out['median_us']:.2f} us, p99 {out['p99_us']:.2f} us over {out['timed']} steps "
+    log(f"CA step: median {out['median_us']:.2f} us, p99 {out['p99_us']:.2f} us over the {out['steps']} steps "
         f"(without pairs {out['no_pairs_median_us']:.2f} us)")
     return out

@@ -436,8 +436,9 @@ def avoidance_section(R):
     fr = _t(R.get("timing", {}), "rdm:link_frames")
     out += [A["setup"], "",
             f"`ca_time_step` (runtime/csrc/ca.c, the runtime's cffi build, `{A['flags']}`) times each `ca_vel_step` "
-            f"call in C on the {A['steps']} recorded (q, trajectory row) inputs, {A['repeats']} passes "
-            f"({A['timed']} steps timed). {A['active_steps']} of the steps have active collision rows (mean "
+            f"call in C on the {A['steps']} recorded (q, trajectory row) inputs; {A['repeats']} passes, the one "
+            f"with the lowest median counts (medians of the passes: "
+            f"{', '.join(f'{x:.1f}' for x in A.get('pass_medians_us', []))} µs). {A['active_steps']} of the steps have active collision rows (mean "
             f"{A['rows_mean']:.1f}, at most {A['rows_max']}); minimum gap over the run {A['gap_min'] * 1000:.1f} mm; "
             f"{A['pairs']} pairs checked per step ({A['obstacle_pairs']} arm-obstacle, {A['self_pairs']} self).", "",
             "| quantity | median µs | p99 µs | target | met? |", "|---|---|---|---|---|",

@@ -202,10 +202,11 @@ def test_avoidance_step_times_the_pairs_the_loop_checks(tmp_path):
     assert np.allclose(d.min(axis=1), run.log["gap_min"], rtol=0, atol=1e-12)
     for k in range(len(rec.control.obstacles)):
         assert np.allclose(d[:, k * P:(k + 1) * P].min(axis=1), run.log["gap_obstacle"][:, k], rtol=0, atol=1e-12)
-    cc = rec.control                                     # the pairs inside their margins are the rows
+    cc = rec.control                                     # the pairs inside their margins have the rows
     margin = np.array([ob.soi - ob.radius for ob in cc.obstacles for _ in cc.prims]
                       + [cc.settings.self_margin] * len(cc.self_pairs))
-    assert np.array_equal((d < margin).sum(axis=1), run.log["n_active"])
+    inside = (d < margin).sum(axis=1)                    # (a near-parallel pair may have more than one row)
+    assert np.all(run.log["n_active"] >= inside) and np.array_equal(run.log["n_active"] > 0, inside > 0)
     nka, nkb, nA, nB, nshared = avoidance.near_set(rec, (ka, kb, A, B, shared))
     assert nA.shape == (harness.POOL, 1, 7) and not nshared and list(nka) == list(nkb) == [2]
     near = closest_arrays(np.full(harness.POOL, 2), nA[:, 0], np.full(harness.POOL, 2), nB[:, 0])[0][:, 0]
@@ -216,8 +217,9 @@ def test_avoidance_step_times_the_pairs_the_loop_checks(tmp_path):
     for r in chk.values():
         t = r["coal_tight"]
         assert t["max_abs_diff_separated"] < 1e-6 and t["collision_answer_differs"] == 0, t
-    m = avoidance.measure(rec, repeats=1, log=lambda _: None)
-    assert m["timed"] == S and 0 < m["no_pairs_median_us"] and 0 < m["median_us"] and m["pairs"] == M
+    m = avoidance.measure(rec, repeats=2, log=lambda _: None)
+    assert m["steps"] == S and len(m["pass_medians_us"]) == 2 and m["median_us"] == min(m["pass_medians_us"])
+    assert 0 < m["no_pairs_median_us"] < m["no_rows_median_us"] and m["pairs"] == M
 
 
 def test_report_rows_of_the_collision_avoidance_pieces():
@@ -232,7 +234,7 @@ def test_report_rows_of_the_collision_avoidance_pieces():
     R = {"pairs": {"timing": T, "check": {"capsule-capsule": chk, "rediestro-step": chk}, "flags": "-O3",
                    "native_flags": "-O3 -march=native", "coal_version": "3",
                    "sets": {"capsule-capsule": {"pairs_per_call": 1}, "rediestro-step": {"pairs_per_call": 115}}},
-         "avoidance": {"setup": "set-up", "flags": "-O2", "steps": 301, "repeats": 3, "timed": 903,
+         "avoidance": {"setup": "set-up", "flags": "-O2", "steps": 301, "repeats": 3, "pass_medians_us": [15.0, 16.0],
                        "median_us": 15.0, "p99_us": 30.0, "no_rows_median_us": 14.0, "no_pairs_median_us": 4.0,
                        "no_pairs_p99_us": 5.0, "active_steps": 300, "rows_mean": 7.0, "rows_max": 9,
                        "gap_min": 0.028, "pairs": 115, "obstacle_pairs": 48, "self_pairs": 67,
