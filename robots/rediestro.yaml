@@ -107,12 +107,16 @@ force_sensor: {adc_bits: 14, max_force: [200, 200, 400], max_torque: [12.5, 12.5
 #   150 mm, holds joint 7's flange, the JR3 sensor and the tool point (x7 = 234.44).
 # Cylinders leaving a frame origin start outside the unit of the joint there (they would otherwise
 # always overlap the unit's neighbours). That gives 2 + 2 + 2 + 4 + 2 + 2 = 14 cylinders (link 4: four)
-# and one sphere. The base pedestal (radius 150) ends 152 mm below frame {1}'s origin.
+# and one sphere. The base pedestal (radius 150, holding joint 1's unit) ends at 700 mm, 252 mm below
+# frame {1}'s origin: the height at which link 3's units meet it just past joint 2's +35 deg software
+# limit with the other joints at the isotropic configuration (first contact at q2 = 36 deg), the
+# limit's stated purpose (Section 3.4.4: it prevents self-collision with the base). A pedestal up to
+# 800 mm would be met at q2 = 28 deg, inside that limit.
 # Self-collision pairs: every two bodies that are not adjacent (pairs: auto, less the two below), as
 # the thesis checks links against each other and against the base.
 collision:
   base:
-    - cylinder: {p0: [0, 0, 0], p1: [0, 0, 800], radius: 150}   # pedestal (joint 1's unit below frame {1})
+    - cylinder: {p0: [0, 0, 0], p1: [0, 0, 700], radius: 150}   # pedestal (joint 1's unit below frame {1})
   links:
     link1:
       - cylinder: {p0: [0.0, -87.6, -54.1], p1: [0.0, 48.6, 30.0], radius: 80}   # unit of joint 2 on axis z2

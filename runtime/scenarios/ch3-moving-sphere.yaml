@@ -6,15 +6,16 @@
 # q2_deg_at_2_s).
 scenario: ch3-moving-sphere
 kind: configuration-control
-description: H3-2 tool position held while it turns 65 deg, a ball crossing, MOCA + JLA (q2 <= 35 deg) + SCA, PID-tracked (Figures 3.21, 3.23)
+description: H3-2 tool position held while it turns 55 deg, a ball crossing, MOCA + JLA (q2 <= 35 deg) + SCA, PID-tracked (Figures 3.21, 3.23)
 initial: {q_deg: [0, -11.01, 91.94, 113.93, -2.26, 150.25, 63.76]}
 trajectory:
-  # the thesis gives no orientation change (Q-25): 65 deg about the base y axis in 3 s, held 1 s. It
-  # drives joint 2 up (towards the base); larger turns need more than the one degree of redundancy
-  # once the ball, the base and the limit all act (80 deg: collisions remain with CA on)
-  duration_s: 3
+  # the thesis gives no orientation change (Q-25): 55 deg about the base y axis in 4 s, held 1 s. It
+  # drives joint 2 up (towards the base). Faster or larger turns (65 deg in 3 s) hold joint 2 at its
+  # +35 deg limit while the ball passes; the PID-tracked arm, which has no gravity compensation
+  # (Appendix D), then sags 5 deg past the set point into the plant's stop
+  duration_s: 4
   settle_s: 1
-  rotate: {axis: [0, 1, 0], angle_deg: 65}
+  rotate: {axis: [0, 1, 0], angle_deg: 55}
 settings:
   wp: 400
   wo: 400
