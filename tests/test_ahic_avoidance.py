@@ -136,3 +136,13 @@ def test_scenario_keys_are_checked_one_line(red, tmp_path, edit, where, problem)
         load(str(path), red)
     msg = str(ei.value)
     assert where in msg and problem in msg and "line " in msg and "\n" not in msg
+
+
+def test_summary_json_carries_the_collision_fields(red, runs):
+    from runtime.scenarios import load as load_scenario, summarise
+    summary, _ = summarise(load_scenario("force-avoidance", red), list(runs.values()))
+    off, on = summary["runs"]["ca_off"], summary["runs"]["ca_on"]
+    assert off["collision_steps"] > 0 and off["min_distance_m"] < 0 and "ball" in off["closest_pair"]
+    assert on["collision_steps"] == 0 and on["min_distance_m"] > 0
+    plain, _ = summarise(load_scenario("table5-3", red), run_runs(load_scenario("table5-3", red), red))
+    assert "min_distance_m" not in plain["runs"]["modified"]      # no collision model in that task

@@ -52,6 +52,7 @@ def run_runs(scenario, robot):
 
 def summarise(scenario, results) -> dict:
     from .. import ideal, metrics
+    from ..loop import collision_summary
     runs = {}
     extras = {}
     for res in results:
@@ -63,7 +64,7 @@ def summarise(scenario, results) -> dict:
                  "final_joint_rate_norm": float(np.linalg.norm(res.log["qd"][-1])) if len(res.t) else None,
                  "max_relative_deviation_from_ideal": None,
                  "fault": res.fault,
-                 "segments": metrics.segment_stats(res)}
+                 "segments": metrics.segment_stats(res), **collision_summary(res)}
         if cfg.ideal:
             X, F = ideal.response(res.plan.table, res.log["P"][0], ideal.axis_forces(cfg, res.cframe), res.t)
             dev = ideal.deviations(res, X, F)
