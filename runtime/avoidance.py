@@ -31,7 +31,7 @@ from rdm.errors import RdmFault, RdmInputError
 from .core import double_ptr, load_core
 from .frames import logso3
 from .geometry import Capsule, Cylinder, Sphere, closest_full
-from .layout import enum
+from .layout import enum, log_columns
 
 KIND = {"sphere": 0, "capsule": 1, "cylinder": 2}
 SHAPE = {"sphere": Sphere, "capsule": Capsule, "cylinder": Cylinder}
@@ -300,16 +300,6 @@ class Run:
         return float(np.max(np.abs(np.diff(qd, axis=0)) / np.diff(self.t)[:, None])) if len(qd) > 1 else 0.0
 
 
-def _log_columns(dof: int) -> tuple[dict, int]:
-    """({name: index or slice}, width) of ca_run's log rows, from the enums of ca.h."""
-    sc = sorted(enum("ca_log_scalars", dof).items(), key=lambda kv: kv[1])
-    cols = {k[3:]: v for k, v in sc if k != "CL_SCALARS"}
-    vec = sorted(enum("ca_log_vectors", dof).items(), key=lambda kv: kv[1])
-    for (k, start), (_, end) in zip(vec, vec[1:]):
-        cols[k[3:]] = slice(start, end)
-    return cols, vec[-1][1]
-
-
 class ConfigurationControl:
     """The velocity-level configuration controller of `robot` (an rdm.Robot with a `collision:`
     model) with `settings` and `obstacles` (runtime.obstacles.Obstacle): `.run`, `.step` and `.rows`
@@ -413,7 +403,7 @@ class ConfigurationControl:
         traj = np.ascontiguousarray(traj, dtype=float)
         if traj.ndim != 2 or traj.shape[1] != CT_WIDTH or not len(traj):
             raise RdmInputError("traj", f"expected (nk, {CT_WIDTH}) rows, got shape {traj.shape}")
-        cols, width = _log_columns(self.n)
+        cols, width = log_columns(self.n, "ca_log", "CL_")
         log = np.zeros((len(traj), width))
         t0 = time.perf_counter()
         k = self.lib.ca_run(self.c, self._ptr(q0), self._ptr(traj), len(traj), self.settings.dt, self._ptr(log))

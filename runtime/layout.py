@@ -35,12 +35,13 @@ LIMITS = enum("rt_limits")
 
 
 @lru_cache(maxsize=None)
-def log_columns(dof: int) -> tuple[dict, int]:
-    """({column name: index or slice}, row width) of rt_run's log rows; a vector column runs to the
-    next enumerator."""
-    cols = {k[3:]: v for k, v in sorted(enum("rt_log_scalars", dof).items(), key=lambda kv: kv[1])
-            if k != "LG_SCALARS"}
-    vec = sorted(enum("rt_log_vectors", dof).items(), key=lambda kv: kv[1])
+def log_columns(dof: int, table: str = "rt_log", prefix: str = "LG_") -> tuple[dict, int]:
+    """({column name: index or slice}, row width) of a C loop's log rows, from its enums
+    `<table>_scalars` and `<table>_vectors` (rt_run's "rt_log", LG_; ca_run's "ca_log", CL_); a vector
+    column runs to the next enumerator."""
+    cols = {k[len(prefix):]: v for k, v in sorted(enum(f"{table}_scalars", dof).items(), key=lambda kv: kv[1])
+            if k != f"{prefix}SCALARS"}
+    vec = sorted(enum(f"{table}_vectors", dof).items(), key=lambda kv: kv[1])
     for (k, start), (_, end) in zip(vec, vec[1:]):
-        cols[k[3:]] = slice(start, end)
+        cols[k[len(prefix):]] = slice(start, end)
     return cols, vec[-1][1]
