@@ -30,7 +30,6 @@
  */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
-#include <stdint.h>
 #include <string.h>
 #include <stdio.h>
 #include <time.h>
@@ -55,14 +54,6 @@ typedef char ca_sizes_match[(sizeof(((ca_sim *)0)->prim) == CA_MAX_PRIMS * sizeo
                              && sizeof(((ca_obstacle *)0)->kt) == CA_MAX_KNOTS * sizeof(double)
                              && CL_WIDTH - CL_gap_obs == CA_MAX_OBS
                              && CA_MAX_PAIRS >= CA_MAX_PRIMS * CA_MAX_OBS + CA_MAX_SELF) ? 1 : -1];
-
-/* Finiteness from the IEEE 754 bit pattern (as rt.c: -ffast-math may fold isfinite() to 1). */
-static int finite_bits(double x)
-{
-    uint64_t u;
-    memcpy(&u, &x, sizeof u);
-    return (u >> 52 & 0x7ff) != 0x7ff;
-}
 
 /* ------------------------------------------------------------------ 3-vectors */
 static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -689,7 +680,7 @@ long ca_run(ca_sim *c, const double *q0, const double *traj, long nk, double dt,
             return k;
         }
         for (i = 0; i < N; i++)
-            if (!finite_bits(qd[i])) {
+            if (!rt_finite(qd[i])) {
                 c->fault = 1;
                 snprintf(c->msg, sizeof c->msg, "qdot[%d] is not finite at t = %g s", i, t);
                 return k;

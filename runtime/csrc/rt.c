@@ -41,7 +41,7 @@ static uint64_t bits_of(double x)
     return u;
 }
 
-static int is_finite(double x) { return (bits_of(x) >> 52 & 0x7ff) != 0x7ff; }
+int rt_finite(double x) { return (bits_of(x) >> 52 & 0x7ff) != 0x7ff; }
 
 static const char *nonfinite_name(double x)
 {
@@ -138,7 +138,7 @@ int rt_chol_solve(double *A, int m, double *b)
     for (j = 0; j < m; j++) {
         s = A[j * m + j];
         for (k = 0; k < j; k++) s -= A[j * m + k] * A[j * m + k];
-        if (!is_finite(s) || !(s > 0.0)) return -1;      /* a NaN pivot too, under -ffast-math */
+        if (!rt_finite(s) || !(s > 0.0)) return -1;      /* a NaN pivot too, under -ffast-math */
         A[j * m + j] = sqrt(s);
         for (i = j + 1; i < m; i++) {
             s = A[i * m + j];
@@ -174,7 +174,7 @@ static int check_joints(rt_sim *s, double t, const double *x, const char *what)
     int i;
     char b[120];
     for (i = 0; i < N; i++)
-        if (!is_finite(x[i])) {
+        if (!rt_finite(x[i])) {
             snprintf(b, sizeof b, "joint %d %s is %s (plant diverged)", i + 1, what, nonfinite_name(x[i]));
             set_fault(s, 5, t, b);
             return -1;
@@ -283,7 +283,7 @@ typedef struct {
 /* The measured period (E.2.1): <= 0 or non-finite holds the integrators, longer than dt_max clamps. */
 static double measured_period(rt_sim *s, double dt)
 {
-    if (!is_finite(dt) || !(dt > 0.0)) dt = 0.0;
+    if (!rt_finite(dt) || !(dt > 0.0)) dt = 0.0;
     if (dt > s->dt_max) {
         dt = s->dt_max;
         s->c_dt_clamped++;
@@ -893,7 +893,7 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
         rt_measure(s, t, qm, qdm, wt);
         if (!s->fault)
             for (i = 0; i < 6; i++)
-                if (!is_finite(wt[i])) {
+                if (!rt_finite(wt[i])) {
                     char b[80];
                     snprintf(b, sizeof b, "force/torque sensor reading %s is %s", wrench[i], nonfinite_name(wt[i]));
                     set_fault(s, 4, t, b);
@@ -917,7 +917,7 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
                 set_fault(s, 7, t, "redundancy-resolution matrix not positive definite");
             else
                 for (i = 0; i < N; i++)
-                    if (!is_finite(tau[i])) {
+                    if (!rt_finite(tau[i])) {
                         char b[80];
                         snprintf(b, sizeof b, "controller torque command of joint %d is %s", i + 1, nonfinite_name(tau[i]));
                         set_fault(s, 8, t, b);

@@ -144,6 +144,7 @@ typedef struct rt_sim {
 } rt_sim;
 
 /* the building blocks, callable on their own (tests) */
+int rt_finite(double x);       /* from the bit pattern: -ffast-math folds isfinite() (rt.c) */
 void rt_orient_err(const double *A, const double *B, double *e);
 void rt_expso3(const double *phi, double *R);
 void rt_orthonormalise(double *R);
