@@ -304,9 +304,10 @@ class ConfigurationControl:
     """The velocity-level configuration controller of `robot` (an rdm.Robot with a `collision:`
     model) with `settings` and `obstacles` (runtime.obstacles.Obstacle): `.run`, `.step` and `.rows`
     run the C (csrc/ca.c); `.reference_step` and `.reference_rows` are the same equations in numpy
-    on robot.point_kinematics and runtime.geometry, for tests."""
+    on robot.point_kinematics and runtime.geometry, for tests. `cflags`: as in core.load_core (the
+    build the C runs in, e.g. a deployment's -O2 -ffast-math)."""
 
-    def __init__(self, robot, settings: Settings | None = None, obstacles=(), source=None):
+    def __init__(self, robot, settings: Settings | None = None, obstacles=(), source=None, cflags=()):
         model = robot.model
         if model.collision is None:
             raise RdmInputError("collision", f"robot {robot.name} has no collision model", source)
@@ -323,7 +324,7 @@ class ConfigurationControl:
                 raise RdmInputError("collision", f"{count} {what}, more than the loop's {LIMITS[limit]}", source)
         self.pairs = [(a, ob.name) for ob in self.obstacles for a in self.prim_names]
         self.pairs += [(self.prim_names[i], self.prim_names[j]) for i, j in self.self_pairs]
-        self.core = load_core(robot)
+        self.core = load_core(robot, cflags)
         self.ffi, self.lib = self.core.ffi, self.core.lib
         self.c = self.ffi.new("ca_sim *")
         self._fill()

@@ -187,10 +187,7 @@ class Simulation:
         self.avoidance = None
         if cfg.avoidance is not None:          # collision rows (ca_rows, level 1) in the RR
             from .avoidance import ConfigurationControl
-            self.avoidance = ConfigurationControl(robot, cfg.avoidance, cfg.obstacles, cfg.source)
-            if self.avoidance.ffi is not ffi:
-                raise RdmInputError("avoidance", "collision avoidance runs in the default build only (no cflags)",
-                                    cfg.source)
+            self.avoidance = ConfigurationControl(robot, cfg.avoidance, cfg.obstacles, cfg.source, cflags)
             s.ca = self.avoidance.c
         if cfg.surface is not None:
             sf = cfg.surface

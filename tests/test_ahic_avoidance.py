@@ -146,3 +146,10 @@ def test_summary_json_carries_the_collision_fields(red, runs):
     assert on["collision_steps"] == 0 and on["min_distance_m"] > 0
     plain, _ = summarise(load_scenario("table5-3", red), run_runs(load_scenario("table5-3", red), red))
     assert "min_distance_m" not in plain["runs"]["modified"]      # no collision model in that task
+
+
+def test_the_rows_run_in_a_deployment_build_of_the_loop(red, runs):
+    cfg = next(c for c in load("force-avoidance", red).runs if c.name == "ca_on")
+    fast = Simulation(red, cfg, cflags=["-O2", "-ffast-math"]).run()
+    assert fast.fault is None and collision_summary(fast)["collision_steps"] == 0
+    np.testing.assert_allclose(fast.log["q"], runs["ca_on"].log["q"], atol=1e-6)
