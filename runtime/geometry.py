@@ -35,7 +35,7 @@ from .core import build_module
 CSRC = Path(__file__).parent / "csrc"
 SOURCES = ("geometry.c", "geometry.h")
 SPHERE, CAPSULE, CYLINDER = 0, 1, 2
-METHODS = ("segments", "point-cylinder", "lateral", "gjk", "overlap-line", "overlap-dirs")
+METHODS = ("segments", "point-cylinder", "lateral", "gjk", "overlap-line", "overlap-dirs", "rim")
 _BY_FLAGS: dict = {}
 
 

@@ -45,8 +45,14 @@
  * distance is exact when they are apart (GEO_M_LATERAL; continuous treatment above applies); when they
  * overlap it is the hulls' depth: the sign is right (the witness points lie in both bodies) and the
  * magnitude at least the true depth (conservative; up to 0.8 deeper on the tests' unit-size pairs).
- * Otherwise GJK on the support functions of the cores (segment for a capsule, the flat cylinder
- * itself), deterministic, at most GEO_GJK_MAX_ITER iterations, stopped when the duality gap
+ * Otherwise the contact involves a rim (an end circle of a cylinder) or a segment core's end: rim_solve
+ * minimises the distance from the facing rim of each cylinder to the other core by Newton on the rim
+ * angle (started at the rim point along the hulls' direction) and takes the segment ends' closed form;
+ * the least is accepted only if its duality gap certifies it (GEO_M_RIM: exact to GEO_GJK_REL_TOL plus
+ * rounding, like GJK below); a rim point or segment end inside the other core proves an overlap (then
+ * as below). Not certified (ties of rims, face on face, a wrong local minimum: 2 of the bench's 2048
+ * random cylinder pairs): GJK on the support functions of the cores (segment for a capsule, the flat
+ * cylinder itself), deterministic, at most GEO_GJK_MAX_ITER iterations, stopped when the duality gap
  * |v|^2 - v.w <= GEO_GJK_REL_TOL |v|^2 (distance relative error below GEO_GJK_REL_TOL / 2; the
  * points are then known to about its square root where the contact is nearly flat).  |v| below
  * GEO_GJK_TOUCH times the pair's size is an overlap (touching within that): on intersecting or
@@ -416,6 +422,141 @@ static int gjk(const core *A, const core *B, double *pa, double *pb, double *dis
     return 0;
 }
 
+/* --- rim contacts: Newton on the rim angle, certified by the duality gap ------------------------- */
+/* Distance from x to a core K (segment, or flat cylinder) with its derivatives along a curve through x:
+ * returns d (< 0: x inside the cylinder), q the closest point, n = grad d (unit), and *hq = t^T H t,
+ * H the Hessian of d at x, for the unit tangent t. Regions: the segment's interior (d = distance to
+ * the line) or an end (to a point); the cylinder's lateral region (rho - r, rho the distance to the
+ * axis), disk (|z| - hl) or rim (sqrt((rho - r)^2 + (|z| - hl)^2)). */
+static double core_dist(const core *K, const double *x, const double *t, double *q, double *n, double *hq)
+{
+    double w[3], tn, tt = dot(t, t), d;
+    if (K->kind != GEO_CYLINDER) {
+        double s[3], ss, k, te;
+        sub(K->p1, K->p0, s); ss = dot(s, s);
+        sub(x, K->p0, w);
+        k = ss > 0.0 ? dot(w, s) / ss : 0.0;
+        if (k > 0.0 && k < 1.0) { axpy(K->p0, k, s, q); te = dot(t, s); te *= te / ss; }
+        else { copy3(k <= 0.0 ? K->p0 : K->p1, q); te = 0.0; }
+        sub(x, q, w); d = norm(w);
+        if (!(d > 0.0)) return -1.0;                     /* on the segment: overlap */
+        n[0] = w[0] / d; n[1] = w[1] / d; n[2] = w[2] / d;
+        tn = dot(t, n);
+        *hq = (tt - te - tn * tn) / d;
+        return d;
+    } else {
+        const cyl *y = &K->y;
+        double z, az, rad[3], rho, rh[3], te = dot(t, y->e), sz;
+        sub(x, y->c, w);
+        z = dot(w, y->e); az = fabs(z); sz = z >= 0.0 ? 1.0 : -1.0;
+        axpy(w, -z, y->e, rad);
+        rho = norm(rad);
+        if (az <= y->hl && rho <= y->r) return -1.0;      /* inside: overlap */
+        if (rho > 0.0) { rh[0] = rad[0] / rho; rh[1] = rad[1] / rho; rh[2] = rad[2] / rho; }
+        else { rh[0] = rh[1] = rh[2] = 0.0; }
+        if (az <= y->hl) {                                 /* lateral */
+            d = rho - y->r;
+            axpy(x, -d, rh, q); copy3(rh, n);
+            tn = dot(t, n);
+            *hq = (tt - te * te - tn * tn) / rho;
+        } else if (rho <= y->r) {                          /* disk */
+            d = az - y->hl;
+            axpy(x, -sz * d, y->e, q);
+            n[0] = sz * y->e[0]; n[1] = sz * y->e[1]; n[2] = sz * y->e[2];
+            *hq = 0.0;
+        } else {                                           /* rim */
+            double dr = rho - y->r, dz = az - y->hl, tr = dot(t, rh);
+            d = sqrt(dr * dr + dz * dz);
+            axpy(y->c, sz * y->hl, y->e, q); axpy(q, y->r, rh, q);
+            n[0] = (dr * rh[0] + dz * sz * y->e[0]) / d; n[1] = (dr * rh[1] + dz * sz * y->e[1]) / d;
+            n[2] = (dr * rh[2] + dz * sz * y->e[2]) / d;
+            tn = dot(t, n);
+            *hq = (tr * tr + dr * (tt - te * te - tr * tr) / rho + te * te - tn * tn) / d;
+        }
+        return d;
+    }
+}
+
+/* The least distance from the rim circle (centre c, unit normal e, radius r) to the core K, by Newton
+ * on the angle from the rim point m0 (unit, perpendicular to e): f(th) = d(x(th)), x = c + r m(th),
+ * f' = r n.tau, f'' = r^2 tau^T H tau - r n.m (tau = e x m). Steps are rotations by atan(step) (no
+ * trigonometry; the same fixed point, quadratic convergence kept). Returns the distance, or -1 if a
+ * rim point lies inside K; x, q: the rim point and its closest point of K. A local minimum: the
+ * caller certifies it. */
+#define GEO_RIM_ITER 24
+static double rim_newton(const double *c, const double *e, double r, const double *m0, const core *K,
+                         double *x, double *q)
+{
+    double m[3], tau[3], n[3], hq, f = 0.0, step, nm;
+    int it;
+    copy3(m0, m);
+    for (it = 0; it < GEO_RIM_ITER; it++) {
+        double f1, f2;
+        cross(e, m, tau);
+        axpy(c, r, m, x);
+        f = core_dist(K, x, tau, q, n, &hq);
+        if (f < 0.0) return -1.0;
+        f1 = r * dot(n, tau); f2 = r * r * hq - r * dot(n, m);
+        step = f2 > 0.0 ? -f1 / f2 : (f1 > 0.0 ? -0.5 : 0.5);
+        if (step > 1.0) step = 1.0; else if (step < -1.0) step = -1.0;
+        if (fabs(step) < 1e-9 || f1 == 0.0) return f;
+        axpy(m, step, tau, m);
+        axpy(m, -dot(m, e), e, m);
+        nm = norm(m); m[0] /= nm; m[1] /= nm; m[2] /= nm;
+    }
+    cross(e, m, tau);
+    axpy(c, r, m, x);
+    f = core_dist(K, x, tau, q, n, &hq);
+    return f < 0.0 ? -1.0 : f;
+}
+
+/* A separated pair of cores (at least one a cylinder) whose contact is not lateral-lateral: the
+ * closest points involve a rim (a cylinder's end circle) unless a segment's end meets a cylinder, so
+ * the candidates are the rim facing the other body (of each cylinder, by rim_newton from the rim point
+ * towards it along ue, the capsule hulls' direction a -> b) and each end of a segment core (closed
+ * form). The least is certified by the duality gap of its direction u: the distance is at least the
+ * gap of the planes u.x = h_a(u) and u.x = -h_b(-u); accepted if that is within GEO_GJK_REL_TOL of it
+ * (plus GEO_GJK_TOUCH of the pair's size for rounding). Returns 1 (pa, pb, *dist filled), 0 (not
+ * certified: a tie of rims, a disk face on a disk face, a wrong local minimum: GJK decides) or -1
+ * (a rim point or segment end inside the other core: overlap). */
+static int rim_solve(const core *A, const core *B, const double *ue, double size, double *pa, double *pb,
+                     double *dist)
+{
+    double best = HUGE_VAL, x[3], q[3], d, u[3], sa[3], sb[3], nu[3], z[3] = {0.0, 0.0, 0.0};
+    int k, j;
+    copy3(z, pa); copy3(z, pb);
+    for (k = 0; k < 2; k++) {
+        const core *X = k ? B : A, *Y = k ? A : B;
+        double sg = k ? -1.0 : 1.0;
+        if (X->kind == GEO_CYLINDER) {
+            const cyl *y = &X->y;
+            double de = sg * dot(ue, y->e), c[3], m0[3], w[3];
+            axpy(y->c, de >= 0.0 ? y->hl : -y->hl, y->e, c);
+            axpy(ue, -dot(ue, y->e), y->e, w);
+            if (norm(w) > 1e-9) { d = sg / norm(w); m0[0] = d * w[0]; m0[1] = d * w[1]; m0[2] = d * w[2]; }
+            else perpendicular(y->e, m0);
+            d = rim_newton(c, y->e, y->r, m0, Y, x, q);
+            if (d < 0.0) return -1;
+            if (d < best) { best = d; copy3(k ? q : x, pa); copy3(k ? x : q, pb); }
+        } else {
+            for (j = 0; j < 2; j++) {
+                double n[3], hq;
+                const double *p = j ? X->p1 : X->p0;
+                d = core_dist(Y, p, z, q, n, &hq);
+                if (d < 0.0) return -1;
+                if (d < best) { best = d; copy3(k ? q : p, pa); copy3(k ? p : q, pb); }
+            }
+        }
+    }
+    if (!(best > GEO_GJK_TOUCH * size)) return 0;
+    sub(pb, pa, u); u[0] /= best; u[1] /= best; u[2] /= best;
+    nu[0] = -u[0]; nu[1] = -u[1]; nu[2] = -u[2];
+    support(A, u, sa); support(B, nu, sb);
+    if (best - (dot(u, sb) - dot(u, sa)) > GEO_GJK_REL_TOL * best + GEO_GJK_TOUCH * size) return 0;
+    *dist = best;
+    return 1;
+}
+
 /* --- the pairs ---------------------------------------------------------------------------------- */
 static void flip(geo_result *o)
 {
@@ -589,13 +730,15 @@ static void with_cylinder(const geo_shape *a, const geo_shape *b, geo_result *o)
     {
         core A, B;
         double pa[3], pb[3], dist, dv[3];
+        int rim;
         to_core(a, &A); to_core(b, &B);
-        if (!gjk(&A, &B, pa, pb, &dist)) {
+        rim = rim_solve(&A, &B, ue, core_size(&A) + core_size(&B) + norm(A.y.c) + norm(B.y.c), pa, pb, &dist);
+        if (rim > 0 || (rim == 0 && !gjk(&A, &B, pa, pb, &dist))) {
             double ra = a->kind == GEO_CYLINDER ? 0.0 : a->r, rb = b->kind == GEO_CYLINDER ? 0.0 : b->r;
             sub(pb, pa, dv); unit_or(dv, ue, o->u);
             o->distance = dist - ra - rb;
             axpy(pa, ra, o->u, o->pa); axpy(pb, -rb, o->u, o->pb);
-            o->method = GEO_M_GJK;
+            o->method = rim > 0 ? GEO_M_RIM : GEO_M_GJK;
             return;
         }
         if (a->kind != GEO_CYLINDER) { overlap_line(a, b, o); flip(o); }

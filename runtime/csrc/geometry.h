@@ -20,7 +20,8 @@ enum geo_method {
     GEO_M_LATERAL = 2,         /* cylinder pair decided by its capsule hulls (contact on lateral surface) */
     GEO_M_GJK = 3,             /* separated cylinder pair by GJK (exact to GEO_GJK_REL_TOL)              */
     GEO_M_OVERLAP_LINE = 4,    /* capsule axis inside the cylinder: deepest axis point (sign exact)       */
-    GEO_M_OVERLAP_DIRS = 5     /* overlapping cylinder cores: least overlap over candidate directions    */
+    GEO_M_OVERLAP_DIRS = 5,    /* overlapping cylinder cores: least overlap over candidate directions    */
+    GEO_M_RIM = 6              /* separated cylinder pair: rim contact by Newton, certified (duality gap) */
 };
 
 void geo_closest(const geo_shape *a, const geo_shape *b, geo_result *out);
