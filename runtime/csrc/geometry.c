@@ -117,10 +117,12 @@ static void unit_or(const double *x, const double *fallback, double *o)
 
 /* --- segment-segment ------------------------------------------------------------------------ */
 typedef struct seg_pair {
-    double s, t;            /* exact minimising parameters                    */
-    double sb, tb;          /* reported (blended near parallel) parameters     */
-    double h;               /* exact axis distance                              */
-    double fallback[3];     /* a unit direction when the axes touch (B-1, C)   */
+    double s, t;            /* exact minimising parameters                         */
+    double sb, tb;          /* reported (blended near parallel) parameters          */
+    int blend;              /* sb, tb differ from s, t (inside GEO_PARALLEL_BAND)   */
+    double h;               /* exact axis distance                                   */
+    double dv[3];           /* Q(t) - P(s): h times the exact direction              */
+    double d1[3], d2[3], sin2;
 } seg_pair;
 
 static double seg_point_param(const double *p0, const double *d, double a, const double *x)
@@ -142,8 +144,9 @@ static double pair_dist2(const double *P0, const double *d1, double s, const dou
 
 static void segments(const double *P0, const double *P1, const double *Q0, const double *Q1, seg_pair *o)
 {
-    double d1[3], d2[3], r[3], a, e, f, c, b, D, s = 0.0, t = 0.0, sin2 = 0.0, smid, tmid, w;
+    double *d1 = o->d1, *d2 = o->d2, r[3], a, e, f, c, b, D, s = 0.0, t = 0.0, sin2 = 0.0, smid = 0.0, tmid;
     sub(P1, P0, d1); sub(Q1, Q0, d2); sub(P0, Q0, r);
+    o->blend = 0;
     a = dot(d1, d1); e = dot(d2, d2); f = dot(d2, r);
     c = dot(d1, r); b = dot(d1, d2);
     if (a <= 0.0 && e <= 0.0) { s = 0.0; t = 0.0; }
@@ -156,8 +159,9 @@ static void segments(const double *P0, const double *P1, const double *Q0, const
             cross(d1, d2, n);
             D = dot(n, n);
         }
-        sin2 = D > 0.0 ? D / (a * e) : 0.0;
-        smid = 0.5 * (clamp01(-c / a) + clamp01((b - c) / a));      /* middle of the overlap on P  */
+        sin2 = D / (a * e);
+        if (sin2 < GEO_PARALLEL_BAND * GEO_PARALLEL_BAND)
+            smid = 0.5 * (clamp01(-c / a) + clamp01((b - c) / a));  /* middle of the overlap on P  */
         s = sin2 > GEO_PARALLEL_SIN2 ? clamp01((b * f - c * e) / D) : smid;   /* C: parallel */
         t = (b * s + f) / e;
         if (t < 0.0) { t = 0.0; s = clamp01(-c / a); }
@@ -174,24 +178,32 @@ static void segments(const double *P0, const double *P1, const double *Q0, const
                 if (dd < best) { best = dd; s = cs[k]; t = ct[k]; }
             }
         }
-        w = sqrt(sin2) / GEO_PARALLEL_BAND;
-        if (w < 1.0) {
+        if (sin2 < GEO_PARALLEL_BAND * GEO_PARALLEL_BAND) {
+            double w = sqrt(sin2) / GEO_PARALLEL_BAND;
             tmid = 0.5 * (clamp01(f / e) + clamp01((f + b) / e));    /* middle of the overlap on Q */
             o->sb = w * s + (1.0 - w) * smid;
             o->tb = w * t + (1.0 - w) * tmid;
+            o->blend = 1;
         }
     }
-    o->s = s; o->t = t;
-    if (!(a > 0.0 && e > 0.0 && sqrt(sin2) < GEO_PARALLEL_BAND)) { o->sb = s; o->tb = t; }
-    o->h = sqrt(pair_dist2(P0, d1, s, Q0, d2, t));
-    {   /* direction when the axes meet: B-1 e_a x e_b, else perpendicular to an axis, else x */
-        double n[3], ex[3] = {1.0, 0.0, 0.0};
-        cross(d1, d2, n);
-        if (sin2 > GEO_PARALLEL_SIN2) unit_or(n, ex, o->fallback);
-        else if (a > 0.0) { unit_or(d1, ex, n); perpendicular(n, o->fallback); }
-        else if (e > 0.0) { unit_or(d2, ex, n); perpendicular(n, o->fallback); }
-        else copy3(ex, o->fallback);
+    o->s = s; o->t = t; o->sin2 = sin2;
+    if (!o->blend) { o->sb = s; o->tb = t; }
+    {
+        double x[3], y[3];
+        axpy(P0, s, d1, x); axpy(Q0, t, d2, y); sub(y, x, o->dv);
+        o->h = norm(o->dv);
     }
+}
+
+/* the direction when the axes meet (B, C: the difference of the axis points is rounding noise):
+ * B-1 e_a x e_b, else perpendicular to an axis, else x */
+static void seg_fallback(const seg_pair *sp, double *o)
+{
+    double n[3], ex[3] = {1.0, 0.0, 0.0};
+    if (sp->sin2 > GEO_PARALLEL_SIN2) { cross(sp->d1, sp->d2, n); unit_or(n, ex, o); }
+    else if (dot(sp->d1, sp->d1) > 0.0) { unit_or(sp->d1, ex, n); perpendicular(n, o); }
+    else if (dot(sp->d2, sp->d2) > 0.0) { unit_or(sp->d2, ex, n); perpendicular(n, o); }
+    else copy3(ex, o);
 }
 
 /* --- cylinder helpers -------------------------------------------------------------------------- */
@@ -203,7 +215,7 @@ static void make_cyl(const geo_shape *g, cyl *y)
     sub(g->p1, g->p0, d);
     L = norm(d);
     y->c[0] = 0.5 * (g->p0[0] + g->p1[0]); y->c[1] = 0.5 * (g->p0[1] + g->p1[1]); y->c[2] = 0.5 * (g->p0[2] + g->p1[2]);
-    if (L > 0.0) { y->e[0] = d[0] / L; y->e[1] = d[1] / L; y->e[2] = d[2] / L; }
+    if (L > 0.0) { double k = 1.0 / L; y->e[0] = k * d[0]; y->e[1] = k * d[1]; y->e[2] = k * d[2]; }
     else { y->e[0] = 0.0; y->e[1] = 0.0; y->e[2] = 1.0; }
     y->hl = 0.5 * L; y->r = g->r;
     copy3(g->p0, y->p0);
@@ -586,32 +598,60 @@ static void cone_dir(const double *d, double s, const double *x, const double *f
     unit_or(y, fallback, o);
 }
 
-/* unit(x), or `fallback` when |x| <= tiny (a difference of coincident points is rounding noise
- * whose direction means nothing: the axes meet, cases B and C) */
-static void unit_tiny(const double *x, double tiny, const double *fallback, double *o)
+/* cone_dir for the segment pair's axis a (side 1) or b (side -1), with its fallback direction (times
+ * side), computed only if needed */
+static void seg_cone(const seg_pair *sp, int side, const double *x, double *o)
 {
-    if (norm(x) > tiny) unit_or(x, fallback, o); else copy3(fallback, o);
+    const double *d = side > 0 ? sp->d1 : sp->d2;
+    double s = side > 0 ? sp->sb : sp->tb, dd = dot(d, d), k = dd > 0.0 ? dot(x, d) : 0.0;
+    if (k * k > 1e-24 * dd && ((s > 0.0 && s < 1.0) || (s <= 0.0 && k > 0.0) || (s >= 1.0 && k < 0.0))) {
+        double f[3];
+        seg_fallback(sp, f);
+        if (side < 0) { f[0] = -f[0]; f[1] = -f[1]; f[2] = -f[2]; }
+        cone_dir(d, s, x, f, o);
+    } else copy3(x, o);
+}
+
+/* |x|_1 of the end points and the radii: the pair's scale, for rounding thresholds (no square root) */
+static double scale_of(const geo_shape *a, const geo_shape *b)
+{
+    int i;
+    double s = a->r + b->r;
+    for (i = 0; i < 3; i++) s += fabs(a->p0[i]) + fabs(a->p1[i]) + fabs(b->p0[i]) + fabs(b->p1[i]);
+    return s;
+}
+
+/* the capsule hulls' segments and exact direction ue (the fallback when the axis points coincide
+ * within GEO_GJK_TOUCH of the pair's scale: their difference is rounding noise, cases B and C) */
+static void capsule_dir(const geo_shape *a, const geo_shape *b, seg_pair *sp, double *ue)
+{
+    segments(a->p0, a->p1, b->p0, b->p1, sp);
+    if (sp->h > GEO_GJK_TOUCH * scale_of(a, b)) {
+        double k = 1.0 / sp->h;
+        ue[0] = k * sp->dv[0]; ue[1] = k * sp->dv[1]; ue[2] = k * sp->dv[2];
+    } else seg_fallback(sp, ue);
 }
 
 /* capsule hulls (sphere = zero-length capsule); method GEO_M_SEGMENTS. Returns the exact direction ue.
  * The points are put on the surfaces exactly: axis point + r * (u in the axis' normal cone there);
  * outside the near-parallel band that changes only rounding (the exact u is in both cones). */
-static void capsules(const geo_shape *a, const geo_shape *b, geo_result *o, seg_pair *sp, double *ue)
+static void capsules(const geo_shape *a, const geo_shape *b, const seg_pair *sp, const double *ue, geo_result *o)
 {
-    double ca[3], cb[3], dv[3], d1[3], d2[3], m[3], nf[3], nu[3];
-    double tiny = GEO_GJK_TOUCH * (norm(a->p0) + norm(a->p1) + norm(b->p0) + norm(b->p1) + a->r + b->r);
-    segments(a->p0, a->p1, b->p0, b->p1, sp);
-    lerp(a->p0, a->p1, sp->s, ca); lerp(b->p0, b->p1, sp->t, cb);
-    sub(cb, ca, dv); unit_tiny(dv, tiny, sp->fallback, ue);
-    lerp(a->p0, a->p1, sp->sb, ca); lerp(b->p0, b->p1, sp->tb, cb);
-    sub(cb, ca, dv); unit_tiny(dv, tiny, ue, o->u);
+    double ca[3], cb[3], m[3], nu[3];
+    axpy(a->p0, sp->sb, sp->d1, ca); axpy(b->p0, sp->tb, sp->d2, cb);
+    if (sp->blend) {
+        double dv[3], h;
+        sub(cb, ca, dv); h = norm(dv);
+        if (h > GEO_GJK_TOUCH * scale_of(a, b)) { h = 1.0 / h; o->u[0] = h * dv[0]; o->u[1] = h * dv[1]; o->u[2] = h * dv[2]; }
+        else copy3(ue, o->u);
+    } else copy3(ue, o->u);
     o->distance = sp->h - a->r - b->r;
-    sub(a->p1, a->p0, d1); sub(b->p1, b->p0, d2);
-    cone_dir(d1, sp->sb, o->u, sp->fallback, m);
+    /* u unit: a part along the axis below 1e-12 of it moves the point by 1e-24 r; none when u is in
+     * the cone: only then is it projected and normalised */
+    seg_cone(sp, 1, o->u, m);
     axpy(ca, a->r, m, o->pa);
     nu[0] = -o->u[0]; nu[1] = -o->u[1]; nu[2] = -o->u[2];
-    nf[0] = -sp->fallback[0]; nf[1] = -sp->fallback[1]; nf[2] = -sp->fallback[2];
-    cone_dir(d2, sp->tb, nu, nf, m);
+    seg_cone(sp, -1, nu, m);
     axpy(cb, b->r, m, o->pb);
     o->method = GEO_M_SEGMENTS;
 }
@@ -628,12 +668,11 @@ static void sphere_cylinder(const geo_shape *s, const geo_shape *c, geo_result *
     o->method = GEO_M_POINT_CYLINDER;
 }
 
-/* the point on a's lateral surface: axis point + r * (u made perpendicular to the axis) */
-static void lateral_point(const geo_shape *g, double s, const double *u, double sign, double *o)
+/* the point on a cylinder's lateral surface: axis point + r * (u made perpendicular to the unit axis e) */
+static void lateral_point(const geo_shape *g, const double *e, double s, const double *u, double sign, double *o)
 {
-    double c[3], e[3], up[3], ex[3] = {1.0, 0.0, 0.0};
+    double c[3], up[3];
     lerp(g->p0, g->p1, s, c);
-    sub(g->p1, g->p0, e); unit_or(e, ex, e);
     axpy(u, -dot(u, e), e, up);
     if (norm(up) > 0.0) unit_or(up, u, up); else copy3(u, up);
     axpy(c, sign * g->r, up, o);
@@ -714,24 +753,23 @@ static void to_core(const geo_shape *g, core *k)
 static void with_cylinder(const geo_shape *a, const geo_shape *b, geo_result *o)
 {
     seg_pair sp;
-    double ue[3], ea[3], eb[3], ex[3] = {1.0, 0.0, 0.0};
+    core A, B;
+    double ue[3];
     int lat_a, lat_b;
-    capsules(a, b, o, &sp, ue);
-    sub(a->p1, a->p0, ea); unit_or(ea, ex, ea);
-    sub(b->p1, b->p0, eb); unit_or(eb, ex, eb);
-    lat_a = a->kind != GEO_CYLINDER || fabs(dot(ue, ea)) <= GEO_LATERAL_TOL;
-    lat_b = b->kind != GEO_CYLINDER || fabs(dot(ue, eb)) <= GEO_LATERAL_TOL;
+    capsule_dir(a, b, &sp, ue);
+    to_core(a, &A); to_core(b, &B);
+    lat_a = a->kind != GEO_CYLINDER || fabs(dot(ue, A.y.e)) <= GEO_LATERAL_TOL;
+    lat_b = b->kind != GEO_CYLINDER || fabs(dot(ue, B.y.e)) <= GEO_LATERAL_TOL;
     if (lat_a && lat_b) {                         /* A-1 (or C-1) on the lateral surfaces: exact */
-        if (a->kind == GEO_CYLINDER) lateral_point(a, sp.sb, o->u, 1.0, o->pa);
-        if (b->kind == GEO_CYLINDER) lateral_point(b, sp.tb, o->u, -1.0, o->pb);
+        capsules(a, b, &sp, ue, o);
+        if (a->kind == GEO_CYLINDER) lateral_point(a, A.y.e, sp.sb, o->u, 1.0, o->pa);
+        if (b->kind == GEO_CYLINDER) lateral_point(b, B.y.e, sp.tb, o->u, -1.0, o->pb);
         o->method = GEO_M_LATERAL;
         return;
     }
     {
-        core A, B;
         double pa[3], pb[3], dist, dv[3];
         int rim;
-        to_core(a, &A); to_core(b, &B);
         rim = rim_solve(&A, &B, ue, core_size(&A) + core_size(&B) + norm(A.y.c) + norm(B.y.c), pa, pb, &dist);
         if (rim > 0 || (rim == 0 && !gjk(&A, &B, pa, pb, &dist))) {
             double ra = a->kind == GEO_CYLINDER ? 0.0 : a->r, rb = b->kind == GEO_CYLINDER ? 0.0 : b->r;
@@ -749,9 +787,13 @@ static void with_cylinder(const geo_shape *a, const geo_shape *b, geo_result *o)
 
 void geo_closest(const geo_shape *a, const geo_shape *b, geo_result *out)
 {
-    seg_pair sp;
-    double ue[3];
-    if (a->kind != GEO_CYLINDER && b->kind != GEO_CYLINDER) { capsules(a, b, out, &sp, ue); return; }
+    if (a->kind != GEO_CYLINDER && b->kind != GEO_CYLINDER) {
+        seg_pair sp;
+        double ue[3];
+        capsule_dir(a, b, &sp, ue);
+        capsules(a, b, &sp, ue, out);
+        return;
+    }
     if (a->kind == GEO_CYLINDER && b->kind == GEO_SPHERE) { sphere_cylinder(b, a, out); return; }
     if (a->kind == GEO_SPHERE && b->kind == GEO_CYLINDER) { sphere_cylinder(a, b, out); flip(out); return; }
     with_cylinder(a, b, out);
