@@ -230,8 +230,9 @@ static double point_cylinder(const double *x, const cyl *y, double *q, double *n
     axpy(v, -z, y->e, rad);
     axpy(rad, -dot(rad, y->e), y->e, rad);       /* again: near the axis rad is rounding noise */
     rho = norm(rad);
-    if (rho <= GEO_GJK_TOUCH * (norm(x) + norm(y->c) + y->hl + y->r)) rho = 0.0;   /* on the axis */
-    if (rho > 0.0) { rh[0] = rad[0] / rho; rh[1] = rad[1] / rho; rh[2] = rad[2] / rho; }
+    if (rho <= GEO_GJK_TOUCH * (fabs(x[0]) + fabs(x[1]) + fabs(x[2]) + fabs(y->c[0]) + fabs(y->c[1]) + fabs(y->c[2])
+                                + y->hl + y->r)) rho = 0.0;   /* on the axis (|.|_1: no square roots) */
+    if (rho > 0.0) { double k = 1.0 / rho; rh[0] = k * rad[0]; rh[1] = k * rad[1]; rh[2] = k * rad[2]; }
     else perpendicular(y->e, rh);
     if (fabs(z) <= y->hl && rho <= y->r) {                /* inside or on the surface */
         dl = y->r - rho; db = z + y->hl; dt = y->hl - z;
@@ -242,14 +243,19 @@ static double point_cylinder(const double *x, const cyl *y, double *q, double *n
             axpy(x, -db, y->e, q); n[0] = -y->e[0]; n[1] = -y->e[1]; n[2] = -y->e[2]; return -db;
         }
         axpy(x, dt, y->e, q); copy3(y->e, n); return -dt;
-    } else {
-        double zc = z > y->hl ? y->hl : (z < -y->hl ? -y->hl : z), rc = rho < y->r ? rho : y->r, dv[3], dist;
-        axpy(y->c, zc, y->e, q); axpy(q, rc, rh, q);
-        sub(x, q, dv);
-        dist = norm(dv);
-        if (dist > 0.0) { n[0] = dv[0] / dist; n[1] = dv[1] / dist; n[2] = dv[2] / dist; }
-        else copy3(rh, n);
-        return dist;
+    } else {                                              /* outside: lateral, disk or rim region */
+        double sz = z >= 0.0 ? 1.0 : -1.0, dz = fabs(z) - y->hl, dr = rho - y->r;
+        if (dz <= 0.0) {
+            axpy(x, -dr, rh, q); copy3(rh, n); return dr;
+        }
+        n[0] = sz * y->e[0]; n[1] = sz * y->e[1]; n[2] = sz * y->e[2];
+        if (dr <= 0.0) { axpy(x, -dz, n, q); return dz; }
+        {
+            double dist = sqrt(dr * dr + dz * dz), k = 1.0 / dist;
+            axpy(y->c, sz * y->hl, y->e, q); axpy(q, y->r, rh, q);
+            n[0] = k * (dr * rh[0] + dz * n[0]); n[1] = k * (dr * rh[1] + dz * n[1]); n[2] = k * (dr * rh[2] + dz * n[2]);
+            return dist;
+        }
     }
 }
 
@@ -669,6 +675,53 @@ static void capsules(const geo_shape *a, const geo_shape *b, const seg_pair *sp,
     o->method = GEO_M_SEGMENTS;
 }
 
+/* two spheres: the segments branch without its generality (the same answer) */
+static void spheres(const geo_shape *a, const geo_shape *b, geo_result *o)
+{
+    double dv[3], h;
+    sub(b->p0, a->p0, dv);
+    h = norm(dv);
+    o->distance = h - a->r - b->r;
+    if (h > GEO_GJK_TOUCH * scale_of(a, b)) {
+        double k = 1.0 / h;
+        o->u[0] = k * dv[0]; o->u[1] = k * dv[1]; o->u[2] = k * dv[2];
+    } else { o->u[0] = 1.0; o->u[1] = 0.0; o->u[2] = 0.0; }
+    axpy(a->p0, a->r, o->u, o->pa);
+    axpy(b->p0, -b->r, o->u, o->pb);
+    o->method = GEO_M_SEGMENTS;
+}
+
+/* a sphere (a) and a capsule (b): the segments branch for a point (the same answer up to rounding;
+ * the direction when the centre is on the axis: perpendicular to it) */
+static void sphere_capsule(const geo_shape *s, const geo_shape *c, geo_result *o)
+{
+    double d[3], w[3], q[3], dv[3], nu[3], e, k, t, h;
+    sub(c->p1, c->p0, d); sub(s->p0, c->p0, w);
+    e = dot(d, d); k = dot(w, d);
+    t = k <= 0.0 ? 0.0 : (k >= e ? 1.0 : k * (1.0 / e));     /* (1 / e beside the dot product) */
+    axpy(c->p0, t, d, q);
+    sub(q, s->p0, dv);
+    h = norm(dv);
+    o->distance = h - s->r - c->r;
+    if (h > GEO_GJK_TOUCH * scale_of(s, c)) {
+        double ih = 1.0 / h;
+        o->u[0] = ih * dv[0]; o->u[1] = ih * dv[1]; o->u[2] = ih * dv[2];
+    } else {
+        double ex[3] = {1.0, 0.0, 0.0}, n[3];
+        if (e > 0.0) { unit_or(d, ex, n); perpendicular(n, o->u); } else copy3(ex, o->u);
+    }
+    axpy(s->p0, s->r, o->u, o->pa);
+    nu[0] = -o->u[0]; nu[1] = -o->u[1]; nu[2] = -o->u[2];
+    k = dot(nu, d);
+    if (k * k > 1e-24 * e && ((t > 0.0 && t < 1.0) || (t <= 0.0 && k > 0.0) || (t >= 1.0 && k < 0.0))) {
+        double f[3] = {-o->u[0], -o->u[1], -o->u[2]}, ex[3] = {1.0, 0.0, 0.0}, n[3];
+        if (e > 0.0) { unit_or(d, ex, n); perpendicular(n, f); f[0] = -f[0]; f[1] = -f[1]; f[2] = -f[2]; }
+        cone_dir(d, t, nu, f, nu);
+    }
+    axpy(q, c->r, nu, o->pb);
+    o->method = GEO_M_SEGMENTS;
+}
+
 static void sphere_cylinder(const geo_shape *s, const geo_shape *c, geo_result *o)   /* a = cylinder */
 {
     cyl y;
@@ -800,6 +853,9 @@ static void with_cylinder(const geo_shape *a, const geo_shape *b, geo_result *o)
 
 void geo_closest(const geo_shape *a, const geo_shape *b, geo_result *out)
 {
+    if (a->kind == GEO_SPHERE && b->kind == GEO_SPHERE) { spheres(a, b, out); return; }
+    if (a->kind == GEO_SPHERE && b->kind == GEO_CAPSULE) { sphere_capsule(a, b, out); return; }
+    if (a->kind == GEO_CAPSULE && b->kind == GEO_SPHERE) { sphere_capsule(b, a, out); flip(out); return; }
     if (a->kind != GEO_CYLINDER && b->kind != GEO_CYLINDER) {
         seg_pair sp;
         double ue[3];
