@@ -293,6 +293,27 @@ def test_thesis_a3_counterexample():
     assert closest(Capsule(a.p0, a.p1, 2.8), Capsule(b.p0, b.p1, 2.8))[0] < 0
 
 
+def test_rim_contacts():
+    """Rim contacts answered by the rim Newton (method 'rim'), against hand-computed answers: A's top rim
+    (radius 0.5 at z = 1) against a horizontal cylinder's lateral surface (axis at x 0.8, z 1.4, r 0.2:
+    the rim point (0.5, 0, 1) is |(0.3, 0, 0.4)| = 0.5 from the axis) and against a capsule of that axis;
+    a cylinder tilted by 30 deg whose bottom rim (r 0.2 about (0, 0, 1.3)) dips to z = 1.2 over A's
+    top face at x = 0.2 cos 30."""
+    a = Cylinder([0, 0, 0], [0, 0, 1], 0.5)
+    for b in (Cylinder([0.8, -1, 1.4], [0.8, 1, 1.4], 0.2), Capsule([0.8, -1, 1.4], [0.8, 1, 1.4], 0.2)):
+        for first, second, sign in ((a, b, 1), (b, a, -1)):
+            r = closest_full(first, second)
+            pa, pb = (r["point_a"], r["point_b"])[::sign]
+            assert r["method"] == "rim" and abs(r["distance"] - 0.3) < 1e-15
+            assert np.allclose(pa, [0.5, 0, 1], atol=1e-15) and np.allclose(pb, [0.68, 0, 1.24], atol=1e-15)
+            assert np.allclose(r["direction"], sign * np.array([0.6, 0, 0.8]), atol=1e-15)
+    c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
+    tilted = Cylinder([0, 0, 1.3], [s, 0, 1.3 + c], 0.2)
+    r = closest_full(a, tilted)
+    assert r["method"] == "rim" and abs(r["distance"] - 0.2) < 1e-15
+    assert np.allclose(r["point_a"], [0.2 * c, 0, 1], atol=1e-15) and np.allclose(r["point_b"], [0.2 * c, 0, 1.2], atol=1e-15)
+
+
 @pytest.mark.parametrize("make,msg", [
     (lambda: Sphere([0, 0, 0], -1), "must not be negative"),
     (lambda: Capsule([0, 0, 0], [0, 0, 0], 1), "zero-length axis"),
