@@ -458,25 +458,26 @@ static double core_dist(const core *K, const double *x, const double *t, double 
         else { copy3(k <= 0.0 ? K->p0 : K->p1, q); te = 0.0; }
         sub(x, q, w); d = norm(w);
         if (!(d > 0.0)) return -1.0;                     /* on the segment: overlap */
-        n[0] = w[0] / d; n[1] = w[1] / d; n[2] = w[2] / d;
+        k = 1.0 / d;
+        n[0] = k * w[0]; n[1] = k * w[1]; n[2] = k * w[2];
         tn = dot(t, n);
-        *hq = (tt - te - tn * tn) / d;
+        *hq = (tt - te - tn * tn) * k;
         return d;
     } else {
         const cyl *y = &K->y;
-        double z, az, rad[3], rho, rh[3], te = dot(t, y->e), sz;
+        double z, az, rad[3], rho, irho, rh[3], te = dot(t, y->e), sz;
         sub(x, y->c, w);
         z = dot(w, y->e); az = fabs(z); sz = z >= 0.0 ? 1.0 : -1.0;
         axpy(w, -z, y->e, rad);
         rho = norm(rad);
         if (az <= y->hl && rho <= y->r) return -1.0;      /* inside: overlap */
-        if (rho > 0.0) { rh[0] = rad[0] / rho; rh[1] = rad[1] / rho; rh[2] = rad[2] / rho; }
-        else { rh[0] = rh[1] = rh[2] = 0.0; }
+        irho = rho > 0.0 ? 1.0 / rho : 0.0;
+        rh[0] = irho * rad[0]; rh[1] = irho * rad[1]; rh[2] = irho * rad[2];
         if (az <= y->hl) {                                 /* lateral */
             d = rho - y->r;
             axpy(x, -d, rh, q); copy3(rh, n);
             tn = dot(t, n);
-            *hq = (tt - te * te - tn * tn) / rho;
+            *hq = (tt - te * te - tn * tn) * irho;
         } else if (rho <= y->r) {                          /* disk */
             d = az - y->hl;
             axpy(x, -sz * d, y->e, q);
@@ -486,10 +487,11 @@ static double core_dist(const core *K, const double *x, const double *t, double 
             double dr = rho - y->r, dz = az - y->hl, tr = dot(t, rh);
             d = sqrt(dr * dr + dz * dz);
             axpy(y->c, sz * y->hl, y->e, q); axpy(q, y->r, rh, q);
-            n[0] = (dr * rh[0] + dz * sz * y->e[0]) / d; n[1] = (dr * rh[1] + dz * sz * y->e[1]) / d;
-            n[2] = (dr * rh[2] + dz * sz * y->e[2]) / d;
+            double id = 1.0 / d;
+            n[0] = id * (dr * rh[0] + dz * sz * y->e[0]); n[1] = id * (dr * rh[1] + dz * sz * y->e[1]);
+            n[2] = id * (dr * rh[2] + dz * sz * y->e[2]);
             tn = dot(t, n);
-            *hq = (tr * tr + dr * (tt - te * te - tr * tr) / rho + te * te - tn * tn) / d;
+            *hq = (tr * tr + dr * (tt - te * te - tr * tr) * irho + te * te - tn * tn) * id;
         }
         return d;
     }
@@ -518,9 +520,10 @@ static double rim_newton(const double *c, const double *e, double r, const doubl
         step = f2 > 0.0 ? -f1 / f2 : (f1 > 0.0 ? -0.5 : 0.5);
         if (step > 1.0) step = 1.0; else if (step < -1.0) step = -1.0;
         if (fabs(step) < 1e-9 || f1 == 0.0) return f;
-        axpy(m, step, tau, m);
-        axpy(m, -dot(m, e), e, m);
-        nm = norm(m); m[0] /= nm; m[1] /= nm; m[2] /= nm;
+        /* m, tau orthonormal, perpendicular to e: |m + step tau|^2 = 1 + step^2 (the drift out of
+         * the plane and off unit length is rounding, a few 1e-16 over GEO_RIM_ITER steps) */
+        nm = 1.0 / sqrt(1.0 + step * step);
+        m[0] = nm * (m[0] + step * tau[0]); m[1] = nm * (m[1] + step * tau[1]); m[2] = nm * (m[2] + step * tau[2]);
     }
     cross(e, m, tau);
     axpy(c, r, m, x);
