@@ -80,6 +80,7 @@
 #define GEO_GJK_REL_TOL 1e-13
 #define GEO_GJK_TOUCH 1e-12         /* |v| below this times the pair's size: overlap (or touching)        */
 #define GEO_GOLDEN_ITER 80
+#define GEO_CONE_SURE 1e-6          /* exact axis points this far apart (times the scale): u in the cones */
 
 /* --- small vector helpers ------------------------------------------------------------------- */
 static double dot(const double *x, const double *y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; }
@@ -123,6 +124,7 @@ typedef struct seg_pair {
     double h;               /* exact axis distance                                   */
     double dv[3];           /* Q(t) - P(s): h times the exact direction              */
     double d1[3], d2[3], sin2;
+    double scale;           /* the pair's scale (scale_of), set by capsule_dir          */
 } seg_pair;
 
 static double seg_point_param(const double *p0, const double *d, double a, const double *x)
@@ -648,7 +650,8 @@ static double scale_of(const geo_shape *a, const geo_shape *b)
 static void capsule_dir(const geo_shape *a, const geo_shape *b, seg_pair *sp, double *ue)
 {
     segments(a->p0, a->p1, b->p0, b->p1, sp);
-    if (sp->h > GEO_GJK_TOUCH * scale_of(a, b)) {
+    sp->scale = scale_of(a, b);
+    if (sp->h > GEO_GJK_TOUCH * sp->scale) {
         double k = 1.0 / sp->h;
         ue[0] = k * sp->dv[0]; ue[1] = k * sp->dv[1]; ue[2] = k * sp->dv[2];
     } else seg_fallback(sp, ue);
@@ -664,17 +667,25 @@ static void capsules(const geo_shape *a, const geo_shape *b, const seg_pair *sp,
     if (sp->blend) {
         double dv[3], h;
         sub(cb, ca, dv); h = norm(dv);
-        if (h > GEO_GJK_TOUCH * scale_of(a, b)) { h = 1.0 / h; o->u[0] = h * dv[0]; o->u[1] = h * dv[1]; o->u[2] = h * dv[2]; }
+        if (h > GEO_GJK_TOUCH * sp->scale) { h = 1.0 / h; o->u[0] = h * dv[0]; o->u[1] = h * dv[1]; o->u[2] = h * dv[2]; }
         else copy3(ue, o->u);
     } else copy3(ue, o->u);
     o->distance = sp->h - a->r - b->r;
-    /* u unit: a part along the axis below 1e-12 of it moves the point by 1e-24 r; none when u is in
-     * the cone: only then is it projected and normalised */
-    seg_cone(sp, 1, o->u, m);
-    axpy(ca, a->r, m, o->pa);
     nu[0] = -o->u[0]; nu[1] = -o->u[1]; nu[2] = -o->u[2];
-    seg_cone(sp, -1, nu, m);
-    axpy(cb, b->r, m, o->pb);
+    if (!sp->blend && sp->h > GEO_CONE_SURE * sp->scale) {
+        /* the exact u of axis points this far apart is in both normal cones up to its rounding, a
+         * part along an axis below 1e-10 (the points move by 1e-20 r); no test on u either: a
+         * branch on it, taken or not at random, costs more than the rest of the pair */
+        axpy(ca, a->r, o->u, o->pa);
+        axpy(cb, b->r, nu, o->pb);
+    } else {
+        /* u unit: a part along the axis below 1e-12 of it moves the point by 1e-24 r; none when u
+         * is in the cone: only then is it projected and normalised */
+        seg_cone(sp, 1, o->u, m);
+        axpy(ca, a->r, m, o->pa);
+        seg_cone(sp, -1, nu, m);
+        axpy(cb, b->r, m, o->pb);
+    }
     o->method = GEO_M_SEGMENTS;
 }
 
@@ -698,7 +709,7 @@ static void spheres(const geo_shape *a, const geo_shape *b, geo_result *o)
  * the direction when the centre is on the axis: perpendicular to it) */
 static void sphere_capsule(const geo_shape *s, const geo_shape *c, geo_result *o)
 {
-    double d[3], w[3], q[3], dv[3], nu[3], e, k, t, h;
+    double d[3], w[3], q[3], dv[3], nu[3], e, k, t, h, sc = scale_of(s, c);
     sub(c->p1, c->p0, d); sub(s->p0, c->p0, w);
     e = dot(d, d); k = dot(w, d);
     t = k <= 0.0 ? 0.0 : (k >= e ? 1.0 : k * (1.0 / e));     /* (1 / e beside the dot product) */
@@ -706,7 +717,7 @@ static void sphere_capsule(const geo_shape *s, const geo_shape *c, geo_result *o
     sub(q, s->p0, dv);
     h = norm(dv);
     o->distance = h - s->r - c->r;
-    if (h > GEO_GJK_TOUCH * scale_of(s, c)) {
+    if (h > GEO_GJK_TOUCH * sc) {
         double ih = 1.0 / h;
         o->u[0] = ih * dv[0]; o->u[1] = ih * dv[1]; o->u[2] = ih * dv[2];
     } else {
@@ -715,8 +726,8 @@ static void sphere_capsule(const geo_shape *s, const geo_shape *c, geo_result *o
     }
     axpy(s->p0, s->r, o->u, o->pa);
     nu[0] = -o->u[0]; nu[1] = -o->u[1]; nu[2] = -o->u[2];
-    k = dot(nu, d);
-    if (k * k > 1e-24 * e && ((t > 0.0 && t < 1.0) || (t <= 0.0 && k > 0.0) || (t >= 1.0 && k < 0.0))) {
+    if (h <= GEO_CONE_SURE * sc                    /* else -u is in the cone (see capsules) */
+        && (k = dot(nu, d), k * k > 1e-24 * e) && ((t > 0.0 && t < 1.0) || (t <= 0.0 && k > 0.0) || (t >= 1.0 && k < 0.0))) {
         double f[3] = {-o->u[0], -o->u[1], -o->u[2]}, ex[3] = {1.0, 0.0, 0.0}, n[3];
         if (e > 0.0) { unit_or(d, ex, n); perpendicular(n, f); f[0] = -f[0]; f[1] = -f[1]; f[2] = -f[2]; }
         cone_dir(d, t, nu, f, nu);
