@@ -533,15 +533,6 @@ static double rim_newton(const double *c, const double *e, double r, const doubl
     return f < 0.0 ? -1.0 : f;
 }
 
-/* A separated pair of cores (at least one a cylinder) whose contact is not lateral-lateral: the
- * closest points involve a rim (a cylinder's end circle) unless a segment's end meets a cylinder, so
- * the candidates are the rim facing the other body (of each cylinder, by rim_newton from the rim point
- * towards it along ue, the capsule hulls' direction a -> b) and each end of a segment core (closed
- * form). The least is certified by the duality gap of its direction u: the distance is at least the
- * gap of the planes u.x = h_a(u) and u.x = -h_b(-u); accepted if that is within GEO_GJK_REL_TOL of it
- * (plus GEO_GJK_TOUCH of the pair's size for rounding). Returns 1 (pa, pb, *dist filled), 0 (not
- * certified: a tie of rims, a disk face on a disk face, a wrong local minimum: GJK decides) or -1
- * (a rim point or segment end inside the other core: overlap). */
 /* 1 if the points pa (of A), pb (of B), best apart, are certified closest: the distance is at least
  * the gap of the planes u.x = h_a(u) and u.x = -h_b(-u), u = (pb - pa) / best */
 static int certified(const core *A, const core *B, double best, const double *pa, const double *pb, double size)
@@ -554,6 +545,15 @@ static int certified(const core *A, const core *B, double best, const double *pa
     return best - (dot(u, sb) - dot(u, sa)) <= GEO_GJK_REL_TOL * best + GEO_GJK_TOUCH * size;
 }
 
+/* A separated pair of cores (at least one a cylinder) whose contact is not lateral-lateral: the
+ * closest points involve a rim (a cylinder's end circle) unless a segment's end meets a cylinder, so
+ * the candidates are the rim facing the other body (of each cylinder, by rim_newton from the rim point
+ * towards it along ue, the capsule hulls' direction a -> b) and the ends of a segment core (closed
+ * form). After each candidate the least so far is certified by the duality gap of its direction u:
+ * the distance is at least the gap of the planes u.x = h_a(u) and u.x = -h_b(-u); accepted if that is
+ * within GEO_GJK_REL_TOL of it (plus GEO_GJK_TOUCH of the pair's scale, scale_of, for rounding).
+ * Returns 1 (pa, pb, *dist filled), 0 (not certified: a tie of rims, a disk face on a disk face, a
+ * wrong local minimum: GJK decides) or -1 (a rim point or segment end inside the other core: overlap). */
 static int rim_solve(const core *A, const core *B, const double *ue, double size, double *pa, double *pb,
                      double *dist)
 {
@@ -850,7 +850,7 @@ static void with_cylinder(const geo_shape *a, const geo_shape *b, geo_result *o)
     {
         double pa[3], pb[3], dist, dv[3];
         int rim;
-        rim = rim_solve(&A, &B, ue, core_size(&A) + core_size(&B) + norm(A.y.c) + norm(B.y.c), pa, pb, &dist);
+        rim = rim_solve(&A, &B, ue, sp.scale, pa, pb, &dist);
         if (rim > 0 || (rim == 0 && !gjk(&A, &B, pa, pb, &dist))) {
             double ra = a->kind == GEO_CYLINDER ? 0.0 : a->r, rb = b->kind == GEO_CYLINDER ? 0.0 : b->r;
             sub(pb, pa, dv); unit_or(dv, ue, o->u);
