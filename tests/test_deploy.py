@@ -119,3 +119,18 @@ def test_non_finite_inputs_reach_every_dependent_output(name):
                         finite = np.isfinite(out) & dep
                         assert not finite.any(), (f"{name}: {fname}({iname}[{i}] = {bad}): {oname}"
                                                   f"{np.flatnonzero(finite).tolist()} stayed finite")
+
+
+@pytest.mark.parametrize("build", [*FLAGS, "gcc -O3"])
+def test_the_runtime_loop_compiles_strict_at_every_deployment_flag(red, build, tmp_path):
+    """runtime/csrc (rt.c, ca.c, geometry.c) with the robot's generated code, as a target would build
+    the loop: warning-free (gcc -O3's flow analysis once flagged geometry.c's simplex indices)."""
+    from runtime import core
+    cc, flags = FLAGS.get(build, ("gcc", ["-O3"]))
+    if shutil.which(cc) is None:
+        pytest.skip(f"{cc} is not installed")
+    (tmp_path / "rt_cfg.h").write_text(core.cfg_header(red.name, red.dof))
+    for f in ("rt.c", "ca.c", "geometry.c"):
+        p = subprocess.run([cc, *STRICT, *flags, "-I", str(tmp_path), "-I", str(red.directory), "-I", str(core.CSRC),
+                            "-c", str(core.CSRC / f), "-o", str(tmp_path / f"{f}.o")], capture_output=True, text=True)
+        assert p.returncode == 0, f"{f}: {cc} {' '.join(flags)}:\n{p.stderr}"

@@ -350,8 +350,8 @@ static void combo(const simplex *S, double *v)
 /* reduce S to the sub-simplex nearest the origin; returns 1 if the origin is inside (overlap) */
 static int reduce(simplex *S)
 {
-    int idx[4], m;
-    double lam[4];
+    int idx[4] = {0, 0, 0, 0}, m;             /* set by tri_closest; zeroed for gcc -O3's flow analysis */
+    double lam[4] = {0.0, 0.0, 0.0, 0.0};
     if (S->n == 1) { S->l[0] = 1.0; return 0; }
     if (S->n == 2) {
         double ab[3], L2, t;
