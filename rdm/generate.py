@@ -36,8 +36,8 @@ KEEP_BUILDS = 6
 # Above this many joints a request is refused unless forced: estimate_seconds gives ~102 s for every
 # function with CasADi at n = 50 (and gcc's share grows faster than n^2 beyond the study's n = 30).
 MAX_DOF = 50
-_DERIVE_S_30 = {"casadi": 3.6, "sympy": 36.5}      # bench/REPORT.md's scale study, n = 30
-_COMPILE_S_30 = 33.1
+_DERIVE_S_30 = {"casadi": 3.8, "sympy": 35.0}      # bench/REPORT.md's scale study, n = 30
+_COMPILE_S_30 = 36.3
 REQUIRED = ("robot", "dof", "backend", "level", "module", "extension", "build_key", "functions")
 
 
@@ -78,7 +78,7 @@ class Progress:
 
 def estimate_seconds(dof: int, backend: str) -> tuple[float, float]:
     """(derive, compile) seconds for every function of a `dof`-joint chain: bench/REPORT.md's scale
-    study (at n = 30 CasADi derives in 3.6 s, sympy in 37 s, gcc -O2 compiles in 33 s), scaled as n^2
+    study (at n = 30 CasADi derives in 3.8 s, sympy in 35 s, gcc -O2 compiles in 36 s), scaled as n^2
     like the op count and the code size."""
     scale = (dof / 30) ** 2
     return _DERIVE_S_30[backend] * scale, _COMPILE_S_30 * scale
