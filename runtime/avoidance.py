@@ -29,7 +29,7 @@ import numpy as np
 from rdm.errors import RdmFault, RdmInputError
 
 from .core import double_ptr, load_core
-from .frames import logso3
+from .frames import expso3, logso3
 from .geometry import Capsule, Cylinder, Sphere, closest_full
 from .layout import enum, log_columns
 
@@ -171,6 +171,18 @@ class Settings:
         return Settings(**out)
 
 
+def collision_fields(gap, pair, pairs) -> tuple[int, dict]:
+    """(k, fields) of a run's gap_min / pair_min history over `pairs`: summary.json's min_distance_m
+    (the smallest gap, at instant k; < 0: overlap), its closest_pair ("link4/2 - ball") and
+    collision_steps (instants with an overlap); no pair checked: no distance, no pair, 0."""
+    if not len(pairs) or not np.isfinite(gap).any():
+        return 0, {"min_distance_m": None, "closest_pair": None, "collision_steps": 0}
+    k = int(np.nanargmin(gap))
+    a, b = pairs[int(pair[k])]
+    return k, {"min_distance_m": float(gap[k]), "closest_pair": f"{a} - {b}",
+               "collision_steps": int(np.count_nonzero(gap < 0.0))}
+
+
 def prim_names(model) -> list:
     """'base/0', 'link4/2', 'tool/0': body / index of the primitive within its body, in file order."""
     seen: dict = {}
@@ -244,16 +256,6 @@ def end_points(a, b) -> list:
 
 
 # ------------------------------------------------------------------ trajectories (one row per step)
-def _rot(K) -> np.ndarray:
-    """exp of the angle-axis vector K (Rodrigues)."""
-    th = float(np.linalg.norm(K))
-    if th < 1e-12:
-        return np.eye(3)
-    k = np.asarray(K) / th
-    S = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(th) * S + (1 - math.cos(th)) * S @ S
-
-
 def line_trajectory(p0, R0, p1, R1, duration: float, dt: float = 0.01, hold: float = 0.0) -> np.ndarray:
     """(nk, CT_WIDTH) rows at t = k dt, k = 0 .. (duration + hold) / dt (§A.2 [R]): position linear in t
     from p0 to p1, orientation R^d(s) = Rot(k, s Theta) R0 about the fixed axis k of R1 R0^T, s = t /
@@ -270,7 +272,7 @@ def line_trajectory(p0, R0, p1, R1, duration: float, dt: float = 0.01, hold: flo
         moving = t < duration
         rows[k, CT_P:CT_P + 3] = p0 + s * (p1 - p0)
         rows[k, CT_V:CT_V + 3] = (p1 - p0) / duration if moving else 0.0
-        rows[k, CT_R:CT_R + 9] = (_rot(s * K) @ R0).ravel()
+        rows[k, CT_R:CT_R + 9] = (expso3(s * K) @ R0).ravel()
         rows[k, CT_W:CT_W + 3] = K / duration if moving else 0.0
     return rows
 

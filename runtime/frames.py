@@ -1,5 +1,5 @@
 """Frames of the hybrid task (5.2.2, Figure 5.2) and the rotations the task planner needs (X-Y-Z fixed
-angles, the angle-axis vector of a rotation). The loop's rotations (exp, e_o, re-orthonormalisation)
+angles, the angle-axis vector of a rotation and back). The loop's rotations (exp, e_o, re-orthonormalisation)
 are rt.c's (rt_expso3, rt_orient_err, rt_orthonormalise).
 
 World = robot base {R1}. The constraint frame {C} (fixed, given by the user as a position and a
@@ -31,6 +31,16 @@ def rpy_angles(R: np.ndarray) -> np.ndarray:
 def vect(R: np.ndarray) -> np.ndarray:
     """vect(R) = 1/2 [R32 - R23, R13 - R31, R21 - R12] (C.6)."""
     return 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+
+
+def expso3(K) -> np.ndarray:
+    """Rotation of the angle-axis vector K = k theta (Rodrigues; the inverse of `logso3`)."""
+    th = float(np.linalg.norm(K))
+    if th < 1e-12:
+        return np.eye(3)
+    k = np.asarray(K, dtype=float) / th
+    S = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(th) * S + (1 - math.cos(th)) * S @ S
 
 
 def logso3(R: np.ndarray, near=None) -> np.ndarray:

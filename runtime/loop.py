@@ -129,12 +129,12 @@ def collision_summary(res) -> dict:
     """summary.json's collision fields of a run with a collision model (the log's gap_min column):
     min_distance_m over all checked pairs and instants (< 0: overlap) and its closest_pair
     ("link4/2 - ball"), collision_steps (instants with an overlap), max_active_rows; {} without one."""
+    from .avoidance import collision_fields
     gap = res.log.get("gap_min")
     if gap is None or not len(gap) or not np.isfinite(gap).any():
         return {}
-    k = int(np.nanargmin(gap))
-    return {"min_distance_m": float(gap[k]), "closest_pair": " - ".join(res.pairs[int(res.log["pair_min"][k])]),
-            "collision_steps": int(np.sum(gap < 0.0)), "max_active_rows": int(res.log["n_active"].max())}
+    _, fields = collision_fields(gap, res.log["pair_min"], res.pairs)
+    return {**fields, "max_active_rows": int(res.log["n_active"].max())}
 
 
 def fault_text(ffi, s) -> str | None:

@@ -142,6 +142,20 @@ def lag(t, ref, meas, max_lag: float = MAX_LAG_S) -> float:
     return float((ks[j] + frac) * dt)
 
 
+def halfway_lag(tracked) -> float | None:
+    """A second measure of the PID lag: when the measured angle of tracked.lag_joint first covers half
+    of its set point's largest excursion from the start, minus when the set point did (None: no motion)."""
+    j = tracked.lag_joint - 1
+    ref, meas = tracked.q_ref[:, j] - tracked.q_ref[0, j], tracked.q[:, j] - tracked.q_ref[0, j]
+    k = int(np.argmax(np.abs(ref)))
+    half = 0.5 * ref[k]
+    if abs(half) < 1e-6:
+        return None
+    hit = lambda x: np.flatnonzero(np.sign(half) * x >= abs(half))                # noqa: E731
+    r, m = hit(ref), hit(meas)
+    return float(tracked.t[m[0]] - tracked.t[r[0]]) if len(r) and len(m) else None
+
+
 def track(robot, t, q_ref, qd_ref, gains: PidGains | None = None, friction: bool = True, rate_hz: float = 200.0,
           q0=None) -> Tracked:
     """Track the joint set points (t, q_ref, qd_ref) -- times strictly increasing, (len(t), n) arrays,

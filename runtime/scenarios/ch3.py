@@ -43,6 +43,9 @@ from rdm.build import write_atomic
 from rdm.errors import RdmFault, RdmInputError
 
 from ..config import variant_documents
+from ..avoidance import ConfigurationControl, Settings, collision_fields, line_trajectory, place_primitives
+from ..frames import expso3
+from ..tracking import halfway_lag, track
 from ..yamlio import Fields
 
 KIND = "configuration-control"
@@ -146,7 +149,6 @@ def _num(f: Fields, path, row, j):
 def _settings(top: Fields, robot):
     """runtime.avoidance.Settings from `settings:` (its field names; _deg / _mm suffixes convert),
     checked by Settings.checked (errors name settings.FIELD and the file)."""
-    from ..avoidance import Settings
     fields = {f.name for f in dataclasses.fields(Settings)}
     defaults = Settings()
     st = top.sub("settings")
@@ -187,19 +189,13 @@ def _limits(st: Fields, key, robot, base, scale) -> np.ndarray:
 
 def trajectory(robot, v: Variant, dt: float):
     """The desired tool trajectory rows (runtime.avoidance.line_trajectory), `settle` s held at the end."""
-    from ..avoidance import line_trajectory
     p0, R0 = robot.forward_kinematics(v.q0)
     t = v.traj
     p1 = t.get("p1", p0 + t.get("move", np.zeros(3)))
     R1 = t.get("R1", R0)
     if "rotate" in t:
-        R1 = _axis_angle(*t["rotate"]) @ R0
+        R1 = expso3(t["rotate"][0] * t["rotate"][1]) @ R0
     return line_trajectory(p0, R0, p1, R1, t["duration"], dt, t["settle"])
-
-
-def _axis_angle(k, a) -> np.ndarray:
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(a) * K + (1 - math.cos(a)) * K @ K
 
 
 def reversals(t, qd, smooth_s=0.1) -> list:
@@ -225,34 +221,14 @@ def measured_gaps(cc, tracked) -> dict:
         cc.rows(t, q)
         rec = cc.record()
         gap[k], pair[k] = rec["gap_min"], rec["pair_min"]
-    k = int(np.argmin(gap))
-    a, b = cc.pairs[pair[k]]
-    return {"tracked_min_distance_m": float(gap[k]), "tracked_closest_pair": f"{a} - {b}",
-            "tracked_collision_steps": int(np.count_nonzero(gap < 0)), "tracked_steps": len(gap)}
-
-
-def halfway_lag(tracked) -> float | None:
-    """A second measure of the PID lag: when the measured angle of tracked.lag_joint first covers half
-    of its set point's largest excursion from the start, minus when the set point did (None: no motion)."""
-    j = tracked.lag_joint - 1
-    ref, meas = tracked.q_ref[:, j] - tracked.q_ref[0, j], tracked.q[:, j] - tracked.q_ref[0, j]
-    k = int(np.argmax(np.abs(ref)))
-    half = 0.5 * ref[k]
-    if abs(half) < 1e-6:
-        return None
-    hit = lambda x: np.flatnonzero(np.sign(half) * x >= abs(half))                # noqa: E731
-    r, m = hit(ref), hit(meas)
-    return float(tracked.t[m[0]] - tracked.t[r[0]]) if len(r) and len(m) else None
+    _, fields = collision_fields(gap, pair, cc.pairs)
+    return {**{f"tracked_{k}": v for k, v in fields.items()}, "tracked_steps": len(gap)}
 
 
 def summarise(v: Variant, run, tracked, dt) -> dict:
     log = run.log
-    k = int(np.argmin(log["gap_min"]))
-    pair = run.pairs[int(log["pair_min"][k])] if len(run.pairs) else None
-    entry = {"min_distance_m": float(log["gap_min"][k]),
-             "closest_pair": f"{pair[0]} - {pair[1]}" if pair else None,
-             "collision_steps": int(np.count_nonzero(log["n_overlap"] > 0)),
-             "max_position_error_m": float(np.linalg.norm(log["ep"], axis=1).max()),
+    k, entry = collision_fields(log["gap_min"], log["pair_min"], run.pairs)
+    entry.update({"max_position_error_m": float(np.linalg.norm(log["ep"], axis=1).max()),
              "max_orientation_error_rad": float(np.linalg.norm(log["eo"], axis=1).max()),
              "cond_max": float(log["cond"].max()),
              "q_min_deg": np.degrees(log["q"].min(axis=0)).tolist(),
@@ -271,7 +247,7 @@ def summarise(v: Variant, run, tracked, dt) -> dict:
              "obstacle_collision_steps": int(np.count_nonzero((log["gap_obstacle"] < 0).any(axis=1)))
              if run.obstacles else 0,
              "self_collision_steps": int(np.count_nonzero(log["gap_self"] < 0)),
-             "fault": run.fault}
+             "fault": run.fault})
     if v.watch:
         j = v.watch["joint"] - 1
         entry[f"q{j + 1}_reversals_s"] = reversals(run.t, log["qd"][:, j])
@@ -293,8 +269,6 @@ def summarise(v: Variant, run, tracked, dt) -> dict:
 def simulate(sc: Ch3Scenario, robot):
     """(runs, tracked, summary) of every variant: the kinematic simulations {variant: Run}, the PID
     tracking of the `track: true` ones {variant: Tracked} and summary.json's content."""
-    from ..avoidance import ConfigurationControl
-    from ..tracking import track
     controllers = [(v, ConfigurationControl(robot, v.settings, v.obstacles)) for v in sc.variants]
     runs, tracks = {}, {}
     summary = {"scenario": sc.name, "kind": KIND, "description": sc.description, "runs": {}}
@@ -311,7 +285,6 @@ def simulate(sc: Ch3Scenario, robot):
 def run_scenario(doc: yamlsafe.Document, out, robot, quiet: bool, started: float) -> dict:
     """Run every variant of the ch3 scenario `doc` (its file read by rdm.yamlsafe); write the outputs
     to `out` (default runs/NAME/); a fault still writes everything, then raises RdmFault."""
-    from ..avoidance import place_primitives
     from ..files import output_dir
     from .. import replay, views
     from . import write_summary
