@@ -13,14 +13,44 @@ a bad file gets a one-line `RdmInputError` naming the line and the field.
       surface: {frame: C | base, point: [..], normal: [..] (out of the surface), stiffness: N/m,
                 damping: N s/m, friction: mu, v_reg: m/s}
       external_force: {start_s, end_s, force: [fx, fy, fz]}   # on the tool, axes of {C}
+      contact2:                        # a second contact point (S4-5, 4.3.5b/4.3.6b/4.3.9), base axes
+        body: 1..n                     # the link frame the point is fixed in
+        point: [3]                     # the point in that link's axes [m]
+        surface: {point: [3], normal: [3] (out of the surface), stiffness: N/m, damping: N s/m (0)}
+        task: {m, b, k, force_n, select: 0 | 1, weight: 1000}
+                                       # optional: the additional task Z = n^T p along the normal,
+                                       # select 0 force-controlled (force_n: desired force BY the
+                                       # point ON the surface along n, THESIS-SPEC 0.5: pressing is
+                                       # negative; k unused), 1 impedance about Z^d = the initial Z;
+                                       # m [kg], b [N s/m], k [N/m] > 0 as used; weight W_c of its row
     plant: {model: dynamic | kinematic, rate_hz: 1000, friction: true, actuators: true, encoders: true,
-            v_eps: 1e-4, stribeck_velocity: 0.01}
+            v_eps: 1e-4, stribeck_velocity: 0.01,
+            payload: {mass_kg, com: [3] (tool axes, m), inertia: [[3x3]] (about its CoM, tool axes; 0)}}
+                                       # payload: the plant is the robot with that body fixed to the
+                                       # tool (runtime.payload.plant_robot); the controller's model
+                                       # does not know it
     sensor: {filter: none|500|125|31.25|7.81, noise_n: 0, noise_nm: 0, adc: true, overload_fault: true,
              nan_at_s: null}
-    controller: {mode: modified | original, rate_hz: 200, jitter_s: [min, max] | null, kp: 100 | [6],
-                 kv: 20 | [6], lambda: 10 (original: 0), wp: 1000 | [3], wo: 100 | [3], wv: 1 | [n],
-                 friction_compensation: false,
-                 jla: {enabled, margin_deg, buffer_deg, w0, kp, kv}, dt_max_s: 0.05}
+    controller: {mode: modified | original | slotine-li | ldpd, rate_hz: 200, jitter_s: [min, max] | null,
+                 kp: 100 | [6], kv: 20 | [6], lambda: 10 (original: 0), wp: 1000 | [3], wo: 100 | [3],
+                 wv: 1 | [n], friction_compensation: false,
+                 jla: {enabled, margin_deg, buffer_deg, w0, kp, kv}, dt_max_s: 0.05,
+                 # slotine-li (C.4, C.5): the ACT X^t integrated like the modified AHIC's target (4.3.10),
+                 # Xd^r = Xd^t - Lambda (X - X^t) (4.3.12), qd_r, qdd_r by configuration control
+                 # (2.3.19, 4.3.4; wp, wo, wv its weights), s = qd - qd_r, tau = Y a^ - K_D s - J^T F^
+                 # (4.3.14/4.3.16), a^-dot = -Gamma Y^T s (4.3.19) when gamma > 0
+                 lambda_x: 10 | [6] (1/s, [position, orientation]), kd: 50 | [n] (N m s/rad),
+                 gamma: 0 | [p] (0: fixed parameters), theta: plant | nominal | {mass_scale: 1,
+                 first_moment_scale: 1}, projection: {relative: 1, absolute: 0.05} | none,
+                 # ldpd (E.2): tau = M(q)[qdd_d + kv (qd_d - qd) + kp (q_d - q)] + bias(q, qd) + f^,
+                 # f^ = friction_scale (Coulomb sgn + viscous) when friction_compensation
+                 # (kp default 10, kv 6.3: 5.4.2.2; scalars or [n])
+                 friction_scale: 1,
+                 joint_task: {segments: [{t0, t1, q_deg: [n]}, ...]}}   # ldpd's joint reference:
+                                       # fifth-order rest-to-rest from the previous segment's end (the
+                                       # first from initial q) over [t0, t1], held in between/after;
+                                       # with it `task:` may be left out and duration_s defaults to
+                                       # the last t1
     obstacles: [...]                   # runtime.obstacles' list, lengths in m here (SI like this file)
     avoidance: {<runtime.avoidance.Settings field>: value, ...}    # SI; with obstacles default Settings()
                                        # the collision rows (ca_rows, level 1) enter the RR; Settings'
@@ -29,6 +59,19 @@ a bad file gets a one-line `RdmInputError` naming the line and the field.
     plot: force | self-motion | impedance | surface
     ideal: false                       # also compute the ideal 1-DOF impedance response
     seed: 1
+
+theta is the controller's initial (adaptive) or fixed parameter vector, the robot's base inertial
+parameters (robot.base_parameters): `nominal` the robot file's, `plant` the true plant's (with the
+payload: the payload robot's), a mapping: the file's with every link mass scaled by mass_scale and every
+first moment m c by first_moment_scale (inertia about the CoM unchanged). The projection keeps each
+estimate a^_i in the box |a^_i - a_i(0)| <= relative |a_i(0)| + absolute (SI units of the parameter),
+and a base parameter made only of masses, diagonal inertias and armatures with positive coefficients
+(robot.base_parameters.regrouping) at >= 0.
+
+The log (runtime.layout.log_columns) has, besides the columns of every mode, qd_r and s (n: the
+reference rate and s = qd - qd_r of slotine-li; 0 otherwise), a_hat (p: the parameter estimates of
+slotine-li; 0 otherwise), F2 (3: the second contact's force robot -> surface, base axes; 0 without
+contact2), q_d and qd_d (n: the LDPD joint reference; the measured angles and rates otherwise).
 
 What one run may cost is bounded before anything is allocated (a bad value is a one-line error
 naming the field): the duration (MAX_DURATION_S), the controller rate (MAX_CONTROL_RATE_HZ; jittered

@@ -2,7 +2,8 @@
  *
  * The one source of the layouts: rt.c uses the enums below, and Python reads the same enums from this
  * file through cffi (runtime/layout.py). runtime/core.py gives cffi this file without its preprocessor
- * lines and with RT_N, the robot's dof, substituted.
+ * lines and with RT_N, the robot's dof, and RT_P, its number of base inertial parameters (the
+ * regressor's columns), substituted.
  */
 #ifndef RT_API_H
 #define RT_API_H
@@ -62,7 +63,13 @@ enum rt_log_vectors {
     LG_F = LG_eo + 3,           /* true force robot -> environment in {C} */
     LG_Fm = LG_F + 3,           /* measured force in {C} */
     LG_q_ref = LG_Fm + 3,       /* joint reference of the joint PID (mode 2; the measured angles otherwise) */
-    LG_WIDTH = LG_q_ref + RT_N
+    LG_qd_r = LG_q_ref + RT_N,  /* reference rate qd_r (slotine-li, 2.3.19; 0 otherwise) */
+    LG_s = LG_qd_r + RT_N,      /* s = qd_m - qd_r (slotine-li, 4.3.13; 0 otherwise) */
+    LG_q_d = LG_s + RT_N,       /* joint reference q_d (LDPD; the measured angles otherwise) */
+    LG_qd_d = LG_q_d + RT_N,    /* its rate qd_d (LDPD; the measured rates otherwise) */
+    LG_F2 = LG_qd_d + RT_N,     /* true force of the second contact point on its surface, base axes */
+    LG_a_hat = LG_F2 + 3,       /* parameter estimates a^ (slotine-li; 0 otherwise), RT_P base parameters */
+    LG_WIDTH = LG_a_hat + RT_P
 };
 
 /* One recorded controller input of rt_time_ctrl (the benchmark's replay). */
