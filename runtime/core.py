@@ -28,25 +28,31 @@ HEADERS = ("rt_api.h", "geometry.h", "ca.h")
 _LOADED: dict = {}
 
 
-def cfg_header(name: str, dof: int) -> str:
-    lines = [f'#include "{name}.h"', f"#define RT_N {dof}"]
+def n_params(robot) -> int:
+    """p, the number of base inertial parameters of `robot` (its regressor's columns; 0 without one)."""
+    bp = getattr(robot, "base_parameters", None)
+    return len(bp.names) if bp is not None else 0
+
+
+def cfg_header(name: str, dof: int, p: int = 0) -> str:
+    lines = [f'#include "{name}.h"', f"#define RT_N {dof}", f"#define RT_P {p}"]
     lines += [f"#define RT_{k} {name}_{k}" for k in KERNELS]
     return "\n".join(lines) + "\n"
 
 
-def cdef_text(dof: int) -> str:
-    """rt_api.h, geometry.h and ca.h without preprocessor lines, RT_N substituted (cffi's cdef has no
-    preprocessor)."""
+def cdef_text(dof: int, p: int = 0) -> str:
+    """rt_api.h, geometry.h and ca.h without preprocessor lines, RT_N and RT_P substituted (cffi's cdef
+    has no preprocessor)."""
     text = "\n".join((CSRC / h).read_text() for h in HEADERS)
     text = "\n".join(l for l in text.splitlines() if not l.lstrip().startswith("#"))
-    return re.sub(r"\bRT_N\b", str(dof), text)
+    return re.sub(r"\bRT_P\b", str(p), re.sub(r"\bRT_N\b", str(dof), text))
 
 
 def _key(d: Path, robot, flags: list) -> str:
     h = hashlib.sha256()
     for blob in ((d / f"{robot.name}.c").read_bytes(), (d / f"{robot.name}.h").read_bytes(),
                  *((CSRC / f).read_bytes() for f in SOURCES + HEADERS),
-                 cfg_header(robot.name, robot.dof).encode(), " ".join(flags).encode(),
+                 cfg_header(robot.name, robot.dof, n_params(robot)).encode(), " ".join(flags).encode(),
                  sys.version.encode()):
         h.update(hashlib.sha256(blob).digest())
     return h.hexdigest()[:16]
@@ -91,8 +97,8 @@ def load_core(robot, cflags=()):
     flags = CFLAGS + list(cflags)
     key = _key(src, robot, flags)
     files = {f"{robot.name}.c": src / f"{robot.name}.c", f"{robot.name}.h": src / f"{robot.name}.h",
-             **{f: CSRC / f for f in SOURCES + HEADERS}, "rt_cfg.h": cfg_header(robot.name, robot.dof)}
+             **{f: CSRC / f for f in SOURCES + HEADERS}, "rt_cfg.h": cfg_header(robot.name, robot.dof, n_params(robot))}
     include = '#include "rt_cfg.h"\n' + "".join(f'#include "{h}"\n' for h in HEADERS)
     return build_module(src.parent.parent / ".runtime", robot.name, key, f"_rdm_rt_{robot.name}_{key}", files,
-                        include, [*SOURCES, f"{robot.name}.c"], cdef_text(robot.dof), flags)
+                        include, [*SOURCES, f"{robot.name}.c"], cdef_text(robot.dof, n_params(robot)), flags)
 

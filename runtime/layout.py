@@ -13,15 +13,16 @@ from .core import cdef_text
 
 
 @lru_cache(maxsize=None)
-def _ffi(dof: int):
+def _ffi(dof: int, p: int):
     ffi = cffi.FFI()
-    ffi.cdef(cdef_text(dof))
+    ffi.cdef(cdef_text(dof, p))
     return ffi
 
 
-def enum(name: str, dof: int = 1) -> dict:
-    """Enumerator -> value of `enum name` in rt_api.h for a robot of `dof` joints."""
-    return dict(_ffi(dof).typeof(f"enum {name}").relements)
+def enum(name: str, dof: int = 1, p: int = 0) -> dict:
+    """Enumerator -> value of `enum name` in rt_api.h for a robot of `dof` joints and `p` base
+    inertial parameters."""
+    return dict(_ffi(dof, p).typeof(f"enum {name}").relements)
 
 
 def _members(name: str, prefix: str) -> SimpleNamespace:
@@ -35,13 +36,13 @@ LIMITS = enum("rt_limits")
 
 
 @lru_cache(maxsize=None)
-def log_columns(dof: int, table: str = "rt_log", prefix: str = "LG_") -> tuple[dict, int]:
+def log_columns(dof: int, table: str = "rt_log", prefix: str = "LG_", p: int = 0) -> tuple[dict, int]:
     """({column name: index or slice}, row width) of a C loop's log rows, from its enums
-    `<table>_scalars` and `<table>_vectors` (rt_run's "rt_log", LG_; ca_run's "ca_log", CL_); a vector
-    column runs to the next enumerator."""
-    cols = {k[len(prefix):]: v for k, v in sorted(enum(f"{table}_scalars", dof).items(), key=lambda kv: kv[1])
+    `<table>_scalars` and `<table>_vectors` (rt_run's "rt_log", LG_; ca_run's "ca_log", CL_) for `dof`
+    joints and `p` base parameters (core.n_params); a vector column runs to the next enumerator."""
+    cols = {k[len(prefix):]: v for k, v in sorted(enum(f"{table}_scalars", dof, p).items(), key=lambda kv: kv[1])
             if k != f"{prefix}SCALARS"}
-    vec = sorted(enum(f"{table}_vectors", dof).items(), key=lambda kv: kv[1])
+    vec = sorted(enum(f"{table}_vectors", dof, p).items(), key=lambda kv: kv[1])
     for (k, start), (_, end) in zip(vec, vec[1:]):
         cols[k[len(prefix):]] = slice(start, end)
     return cols, vec[-1][1]

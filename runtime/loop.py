@@ -18,7 +18,7 @@ from .plant import drives
 from .plant import sensor as jr3
 from . import trajectory
 from .config import RunConfig
-from .core import double_ptr, load_core
+from .core import double_ptr, load_core, n_params
 from .frames import ConstraintFrame
 from .layout import log_columns
 
@@ -157,7 +157,7 @@ class Simulation:
         ffi, lib = self.core.ffi, self.core.lib
         model, n = robot.model, robot.dof
         self.n = n
-        self.cols, self.width = log_columns(n)
+        self.cols, self.width = log_columns(n, p=n_params(robot))
         s = self.s = ffi.new("rt_sim *")
         C = self.C = make_cframe(robot, cfg)
         pc, ctrl, sen = cfg.plant, cfg.controller, cfg.sensor

@@ -39,7 +39,7 @@ import numpy as np
 from rdm.errors import RdmInputError
 
 from .config import MAX_CONTROL_RATE_HZ, MAX_LOG_ROWS, PLANT_DEFAULTS, SENSOR_DEFAULTS
-from .core import double_ptr, load_core
+from .core import double_ptr, load_core, n_params
 from .layout import enum, log_columns
 from .loop import fault_text, run_log, set_plant, set_sensor, start
 from .plant import drives
@@ -203,7 +203,7 @@ def track(robot, t, q_ref, qd_ref, gains: PidGains | None = None, friction: bool
     T = 1.0 / rate_hz
     tk = np.arange(int(math.floor(duration / T + 1e-9)) + 1) * T
     start(lib, ffi, s, q0, np.zeros(n), T)
-    cols, width = log_columns(n)
+    cols, width = log_columns(n, p=n_params(robot))
     log, nrows, wall = run_log(core, s, tk, cols, width)
     if nrows == 0:
         raise RdmInputError("q0", fault_text(ffi, s) or "no controller instant ran", SOURCE)

@@ -957,7 +957,12 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
             row[LG_tau + i] = s->tau_app[i];
             row[LG_qdd_t + i] = s->c_qdd[i];
             row[LG_q_ref + i] = s->c_qref[i];
+            row[LG_qd_r + i] = 0.0;
+            row[LG_s + i] = 0.0;
+            row[LG_q_d + i] = qm[i];
+            row[LG_qd_d + i] = qdm[i];
         }
+        for (i = 0; i < RT_P; i++) row[LG_a_hat + i] = 0.0;
         for (i = 0; i < 3; i++) {
             row[LG_P + i] = P[i];
             row[LG_Pd + i] = s->c_Pd[i];
@@ -965,6 +970,7 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
             row[LG_eo + i] = eo[i];
             row[LG_F + i] = Fc[i];
             row[LG_Fm + i] = s->c_F[i];
+            row[LG_F2 + i] = 0.0;
         }
         if (s->fault) return k + 1;
     }
