@@ -64,6 +64,15 @@ class Settings:
     - avoidance True: obstacle rows (False: obstacles only measured); self_collision True with
       self_margin 0.02 m: self rows active while gap < 20 mm.
     - dt 0.01 s: the thesis' 10 ms step (Sec. 3.3.2.3).
+    - opt 'none': the optimisation additional task (2.3.22-2.3.28, THESIS-SPEC B.3): 'jla-p' minimises
+      psi = sum |K_i x_i|^p, x = (q - q_c) / dq, q_c the mid-range and dq the range of jla_lower/upper
+      (2.4.7-2.4.8; opt_p >= 2, default 2; opt_k (n) default 1); 'compatibility' maximises
+      phi = alpha^2 = 1 / (u^T J_P J_P^T u) along opt_u (3, base axes, normalised; default y) (2.4.15-2.4.16).
+      Z = N_e^T dpsi/dq, N_e the unit null vector of the main task's active rows (those of wp, wo > 0:
+      exactly n - 1 of them), Zdot_r = -opt_kz Z (opt_kz 10 1/s), weight opt_w (1). The thesis gives
+      neither K_z nor W_c for approach II [Q-27].
+    - angle_c None: the joint-combination task (S4-7 "tool orientation") off; n coefficients c: Z = c^T q,
+      Zdot_r = angle_k (angle - Z) (angle rad, angle_k 10 1/s), weight angle_w (100).
     """
     wp: tuple = (1.0, 1.0, 1.0)
     wo: tuple = (1.0, 1.0, 1.0)
@@ -90,6 +99,16 @@ class Settings:
     self_collision: bool = True
     self_margin: float = 0.02
     dt: float = 0.01
+    opt: str = "none"
+    opt_p: float = 2.0
+    opt_k: tuple | None = None
+    opt_u: tuple = (0.0, 1.0, 0.0)
+    opt_kz: float = 10.0
+    opt_w: float = 1.0
+    angle_c: tuple | None = None
+    angle: float = 0.0
+    angle_w: float = 100.0
+    angle_k: float = 10.0
 
     @classmethod
     def parse(cls, raw, source=None, path="avoidance") -> "Settings":
@@ -151,7 +170,7 @@ class Settings:
             if min(a) < 0:
                 fail(name, f"weights must be >= 0, got {min(a):g}")
         for name in ("kpp", "kpo", "wv_c", "jla_w0", "jla_kc", "wc", "colbaugh_k", "repulsion", "kv_ca",
-                     "self_margin"):
+                     "self_margin", "opt_kz", "opt_w", "angle_w", "angle_k"):
             out[name] = number(name)
         for name in ("wv", "wv_max", "jla_buffer", "wc_max", "gap_floor", "dt"):
             out[name] = number(name, positive=True)
@@ -163,7 +182,22 @@ class Settings:
             out[name] = flag(name)
         out["jla_lower"] = vector("jla_lower", n, lower)
         out["jla_upper"] = vector("jla_upper", n, upper)
-        if out["jla"]:
+        out["opt"] = choice("opt", ("none", "jla-p", "compatibility"))
+        out["opt_p"] = number("opt_p", minimum=2.0)
+        out["opt_k"] = vector("opt_k", n, [1.0] * n)
+        if min(out["opt_k"]) < 0:
+            fail("opt_k", f"must be >= 0, got {min(out['opt_k']):g}")
+        u = np.array(vector("opt_u", 3))
+        if not np.linalg.norm(u) > 0:
+            fail("opt_u", "must be a nonzero direction")
+        out["opt_u"] = tuple(float(x) for x in u / np.linalg.norm(u))
+        out["angle_c"] = None if self.angle_c is None else vector("angle_c", n)
+        out["angle"] = number("angle", minimum=-math.inf)
+        if out["opt"] != "none":
+            active = sum(w > 0 for w in out["wp"] + out["wo"])
+            if active != n - 1:
+                fail("opt", f"needs exactly n - 1 = {n - 1} main-task rows (wp, wo > 0), got {active}")
+        if out["jla"] or out["opt"] == "jla-p":
             bad = [i for i in range(n) if not out["jla_lower"][i] < out["jla_upper"][i]]
             if bad:
                 fail("jla_lower", f"joint {bad[0] + 1}: must be below jla_upper "
@@ -359,6 +393,13 @@ class ConfigurationControl:
         c.gap_floor, c.repulsion, c.kv_ca = s.gap_floor, s.repulsion, s.kv_ca
         c.avoid_obstacles, c.self_collision, c.self_margin = int(s.avoidance), int(s.self_collision), s.self_margin
         c.dt = s.dt
+        lo, hi = np.array(s.jla_lower), np.array(s.jla_upper)
+        c.opt = {"none": 0, "jla-p": 1, "compatibility": 2}[s.opt]
+        c.opt_p, c.opt_k, c.opt_qc, c.opt_dq = s.opt_p, list(s.opt_k), list((lo + hi) / 2), list(hi - lo)
+        c.opt_u, c.opt_kz, c.opt_w = list(s.opt_u), s.opt_kz, s.opt_w
+        c.angle_task = int(s.angle_c is not None)
+        c.angle_c = list(s.angle_c) if s.angle_c is not None else [0.0] * self.n
+        c.angle, c.angle_w, c.angle_k = s.angle, s.angle_w, s.angle_k
 
     def _ptr(self, a):
         return double_ptr(self.ffi, a)
@@ -379,7 +420,8 @@ class ConfigurationControl:
         return {"gap_min": c.gap_min, "pair_min": c.pair_min, "gap_self": c.gap_self,
                 "gap_obstacle": np.array(list(c.gap_obs)[:nobs]), "n_active": c.n_active,
                 "n_overlap": c.n_overlap, "cond": c.cond, "sigma_min": c.sigma_min, "wv": c.wv_now,
-                "P": np.array(list(c.P)), "ep": np.array(list(c.ep)), "eo": np.array(list(c.eo))}
+                "P": np.array(list(c.P)), "ep": np.array(list(c.ep)), "eo": np.array(list(c.eo)),
+                "opt_z": c.opt_z, "opt_index": c.opt_index, "angle_z": c.angle_z}
 
     def rows(self, t: float, q, qd=None, level: int = 0):
         """(J (m, n), w (m,), target (m,)) of the active collision rows at (t, q, qd) (C, ca_rows)."""

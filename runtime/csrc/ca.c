@@ -591,6 +591,37 @@ int ca_rows(ca_sim *c, double t, const double *q, const double *qd, int level, d
     return collision_rows(c, &f, t, level, Jrows, w, target);
 }
 
+int ca_point_kinematics(const ca_sim *c, const double *q, const double *qd, int body, const double *p_local,
+                        double *p, double *v, double *J, double *jdot_qd)
+{
+    frames f;
+    int i, k;
+    if (body < 0 || body > N + 1 || !qd) return -1;
+    for (i = 0; i < 3 * N; i++) J[i] = 0.0;
+    if (body == 0) {
+        for (i = 0; i < 3; i++) p[i] = p_local[i], v[i] = jdot_qd[i] = 0.0;
+        return 0;
+    }
+    place_frames(q, qd, &f);
+    frame_point(f.o + 3 * (body - 1), f.R + 9 * (body - 1), p_local, p);
+    point_motion(&f, body, p, v, jdot_qd);
+    for (i = 0; i < 3; i++) {
+        double u[3] = {0.0, 0.0, 0.0}, row[N];
+        u[i] = 1.0;
+        u_jacobian(c, &f, body, p, u, row);
+        for (k = 0; k < N; k++) J[i * N + k] = row[k];
+    }
+    return 0;
+}
+
+int ca_reference(ca_sim *c, double t, const double *q, const double *qd, const double *xr, const double *ar,
+                 double *qd_r, double *qdd_r)
+{
+    (void)t, (void)q, (void)qd, (void)xr, (void)ar, (void)qd_r, (void)qdd_r;
+    snprintf(c->msg, sizeof c->msg, "ca_reference: not implemented yet (session 5, helper B in progress)");
+    return -1;
+}
+
 /* One velocity-level configuration-control step (3.3.7-3.3.11):
  *   A = J_P^T W_P J_P + J_O^T W_O J_O + sum_r J_c,r^T W_c,r J_c,r + W_v + W_JLA,
  *   b = J_P^T W_P (Pdot^d + K_pp (P^d - P)) + J_O^T W_O (w^d + K_po e_O) + sum_r J_c,r^T W_c,r Zdot_r

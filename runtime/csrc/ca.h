@@ -42,6 +42,9 @@ enum ca_log_scalars {
     CL_cond,                    /* condition number of [J_P; J_O] */
     CL_sigma_min,               /* its smallest singular value */
     CL_wv,                      /* W_v diagonal value used */
+    CL_opt_z,                   /* Z of the optimisation task (0 if off) */
+    CL_opt_index,               /* its objective: psi (jla-p) or phi = alpha^2 (compatibility); 0 if off */
+    CL_angle_z,                 /* Z = angle_c^T q of the joint-combination task (0 if off) */
     CL_SCALARS
 };
 enum ca_log_vectors {
@@ -57,6 +60,10 @@ enum ca_log_vectors {
 
 enum ca_wv_mode { CA_WV_FIXED = 0, CA_WV_TIME_VARYING = 1 };
 enum ca_wc_mode { CA_WC_FIXED = 0, CA_WC_COLBAUGH = 1 };
+/* The optimisation additional task (2.3.22-2.3.28, THESIS-SPEC B.3, B.6): none, joint-limit avoidance
+ * psi = sum_i |k_i x_i|^p, x_i = (q_i - qc_i) / dq_i (2.4.7-2.4.8), or task compatibility: maximise
+ * phi = alpha^2 = 1 / (u^T J_P J_P^T u) along the unit u (2.4.15-2.4.16), i.e. psi = -phi. */
+enum ca_opt_kind { CA_OPT_NONE = 0, CA_OPT_JLA_P = 1, CA_OPT_COMPATIBILITY = 2 };
 
 /* An arm primitive rigidly attached to a body: body 0 = base {0}, 1..n = link frames (the file's DH
  * convention, as link_frames), n+1 = tool {T}; kind = enum geo_kind; p0, p1, r in the body's axes. */
@@ -108,6 +115,20 @@ typedef struct ca_sim {
     int avoid_obstacles;        /* 1: obstacle rows (SOCA/MOCA); 0: obstacle gaps only measured */
     int self_collision;         /* 1: self-collision rows (SCA); 0: self gaps only measured */
     double self_margin;         /* self pairs are active while gap < self_margin */
+    /* ---- optimisation task (enum ca_opt_kind): Z = N_e^T dpsi/dq (2.3.26), N_e the unit null vector of
+     *      the main task's active rows (the rows of [J_P; J_O] with wp / wo > 0; exactly n - 1 of them),
+     *      J_c = dZ/dq (2.3.28), Zdot_r = -opt_kz Z, weight opt_w ---- */
+    int opt;
+    double opt_p;               /* jla-p: the exponent p >= 2 */
+    double opt_k[RT_N];         /* jla-p: K_i of (2.4.8) */
+    double opt_qc[RT_N];        /* jla-p: centre q_c,i (mid-range) */
+    double opt_dq[RT_N];        /* jla-p: range dq_i = q_max,i - q_min,i (> 0) */
+    double opt_u[3];            /* compatibility: unit force direction u, base axes */
+    double opt_kz, opt_w;
+    /* ---- joint-combination task (S4-7 "tool orientation"): Z = angle_c^T q, Zdot_r = angle_k (angle - Z),
+     *      weight angle_w; angle_task 0: off ---- */
+    int angle_task;
+    double angle_c[RT_N], angle, angle_w, angle_k;
     double dt;                  /* step of ca_run; ca_time_step evaluates step k at t = k dt */
     /* ---- outputs of the last ca_rows / ca_vel_step ---- */
     int npairs;
@@ -117,6 +138,8 @@ typedef struct ca_sim {
     int pair_min, n_active, n_overlap;
     double cond, sigma_min, wv_now;
     double P[3], ep[3], eo[3];
+    double opt_z, opt_index;    /* the optimisation task's Z and objective (CL_opt_z, CL_opt_index) */
+    double angle_z;             /* the joint-combination task's Z */
     /* ---- status: a non-finite result stops ca_run ---- */
     int fault;
     char msg[240];
@@ -128,9 +151,31 @@ double ca_jla_weight(double lo, double hi, double buf, double w0, double q, doub
 /* The six singular values (descending) of a 6 x RT_N row-major J, from the eigenvalues of J J^T
  * (Jacobi). */
 void ca_singular_values(const double *J, double *sv);
-/* The active collision rows at (t, q, qd), level 0 velocity / 1 acceleration (see ca.c). */
+/* The active additional-task rows at (t, q, qd): the collision rows, then the optimisation row (if
+ * opt), then the joint-combination row (if angle_task); J_c rows (row-major, RT_N each), weights w and
+ * targets: level 0, velocity targets Zdot_r (qd unused, may be NULL); level 1, acceleration targets
+ * -kv_ca (J_c qd - Zdot_r) - Jdot_c qd (qd needed). Returns the number of rows (<= CA_MAX_ROWS) or -1
+ * (message in c->msg). JLA is not among them (ca_vel_step and rt.c add it themselves). */
 int ca_rows(ca_sim *c, double t, const double *q, const double *qd, int level, double *Jrows, double *w,
             double *target);
+/* A material point of `body` (0 base, 1..n link frames, n+1 tool) given in the body's axes (p_local):
+ * position p, velocity v, linear Jacobian J (3 x RT_N row-major, zero columns for the joints that do
+ * not move the body) and Jdot qd (3), all base axes. Returns 0, or -1 for a body out of range. */
+int ca_point_kinematics(const ca_sim *c, const double *q, const double *qd, int body, const double *p_local,
+                        double *p, double *v, double *J, double *jdot_qd);
+/* The reference of the self-motion-stabilised AHIC (4.3.12-4.3.14, THESIS-SPEC C.1, C.4): with
+ * xr = [Xdot^r (3); omega^r (3)], ar = [Xddot^r; omegadot^r] (base axes) and J_e = [J_P; J_O],
+ * W_e = diag(wp, wo),
+ *   qd_r  = A_v^-1 [J_e^T W_e xr + sum_c J_c^T W_c Zdot_r,c]                                  (2.3.19)
+ *   qdd_r = A_v^-1 [J_e^T W_e (ar - Jdot_e qd_r) + Jdot_e^T W_e (xr - J_e qd_r)
+ *                   + sum_c J_c^T W_c (Zddot_r,c - Jdot_c qd_r) + (Jdot_c^T W_c + J_c^T Wdot_c)(Zdot_r,c - J_c qd_r)]
+ *                                                                                         (4.3.4 "A + B")
+ * A_v = J_e^T W_e J_e + sum_c J_c^T W_c J_c + W_v, the sum over every additional task at the velocity
+ * level (JLA, collision, optimisation, joint-combination rows); every Jdot, Wdot and Zddot_r is the
+ * time derivative along the measured (q, qd) [Q-32] (qdd_r is the exact time derivative of qd_r when
+ * qd is the true rate). W_v must be fixed (wv_mode 0). Returns 0 or -1 (message in c->msg). */
+int ca_reference(ca_sim *c, double t, const double *q, const double *qd, const double *xr, const double *ar,
+                 double *qd_r, double *qdd_r);
 /* One velocity-level configuration-control step: qdot. Returns 0, or -1 (message in c->msg). */
 int ca_vel_step(ca_sim *c, double t, const double *q, const double *traj_row, double *qdot);
 /* The kinematic simulation: nk steps of q += dt qdot from q0, one CL_WIDTH log row each. Returns the
