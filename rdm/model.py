@@ -10,10 +10,13 @@ Schema (every key is checked; unknown keys are errors)::
     inertia_convention: products     # 'products': xy,yz,zx are products of inertia (tensor has -xy,
                                      #   Table B-4); 'tensor': they are the tensor entries themselves
     tool: {position: [..], rpy: [..]}  # tool frame in the last joint frame, X-Y-Z fixed angles
+    base: {position: [..], rpy: [..]}  # optional mounting: frame {0} in the world (wall, ceiling, mobile
+                                       #   base); gravity and every kinematic output are in world axes
     links:
       - joint: revolute | prismatic
         dh: {alpha: .., a: .., d: .., theta: ..}   # theta (revolute) / d (prismatic) is the offset
-        limits: {lower: .., upper: .., velocity: ..} # optional; velocity in units/s
+        limits: {lower: .., upper: .., velocity: .., effort: ..} # optional; velocity in units/s,
+                                        #   effort in N m (revolute) or N (prismatic)
         mass: ..                        # units.mass
         com: [x, y, z]                  # units.com, in frame {i}
         inertia: {xx, yy, zz, xy, yz, zx}  # units.inertia, about the centre of mass, axes of frame {i}
@@ -27,7 +30,7 @@ Units (UNITS): `length` (m, mm, cm, in; default m) applies to dh.a, dh.d, tool.p
 of prismatic joints; `angle` (rad, deg; default rad) to dh.alpha, dh.theta, tool.rpy and the limits of
 revolute joints; `mass` (kg, g) to link masses; `com` (a length unit, default m, whatever `length` is)
 to the centres of mass; `inertia` (kg m^2, kg cm^2, kg mm^2, g cm^2, g mm^2) to link inertia tensors.
-Motor, interface, sensor data and gravity are always SI.
+Motor, interface, sensor data, effort limits and gravity are always SI.
 
 Plausible ranges (in SI, so no folded constant of the generated C can overflow): lengths, CoM and
 prismatic limits |x| <= MAX_LENGTH m; angles and revolute limits |x| <= MAX_ANGLE rad; velocity limits
@@ -67,6 +70,7 @@ MAX_VELOCITY = 1e4        # rad/s or m/s
 MAX_MASS = 1e6            # kg
 MAX_INERTIA = 1e6         # kg m^2
 MAX_GRAVITY = 1e3         # m/s^2
+MAX_EFFORT = 1e7          # N m or N
 COM_REACH_FACTOR = 4.0
 # key: (meaning, plausible maximum); every value >= 0
 MOTOR_KEYS = {
@@ -96,7 +100,7 @@ SENSOR_KEYS = {
 _POSITIVE = {"gear_ratio", "amplifier_gain", "dac_max_voltage", "max_force", "max_torque"}
 _BITS = {"encoder_bits", "dac_bits", "adc_bits"}
 TOP_KEYS = {"name", "description", "source", "convention", "units", "gravity", "inertia_convention",
-            "tool", "links", "interface", "force_sensor", "collision"}
+            "tool", "base", "links", "interface", "force_sensor", "collision"}
 LINK_KEYS = {"name", "joint", "dh", "limits", "mass", "com", "inertia", "motor"}
 
 
@@ -136,6 +140,7 @@ class Link:
     lower: float = -math.inf  # SI (rad or m)
     upper: float = math.inf
     velocity: float = math.inf
+    effort: float = math.inf  # N m or N (a URDF's <limit effort>; not used by the kernels)
     motor: Motor = field(default_factory=Motor)
 
     @property
@@ -167,6 +172,8 @@ class RobotModel:
     gravity: tuple
     tool_position: tuple
     tool_rotation: tuple      # 3x3 rows
+    base_position: tuple = (0.0, 0.0, 0.0)   # frame {0} in the world (the YAML's `base`), m
+    base_rotation: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))   # 3x3 rows
     interface: Interface = field(default_factory=Interface)
     force_sensor: ForceSensor = field(default_factory=ForceSensor)
     description: str = ""
@@ -191,11 +198,23 @@ class RobotModel:
     def upper(self) -> np.ndarray:
         return np.array([l.upper for l in self.links])
 
+    @property
+    def mounted(self) -> bool:
+        """True when frame {0} is not the world frame (a `base` other than the identity)."""
+        return self.base_position != RobotModel.base_position or self.base_rotation != RobotModel.base_rotation
+
     def canonical(self) -> dict:
+        """The digest's data; fields added later enter it only when set, so older robots keep their digest."""
         d = asdict(self)
         d.pop("digest")
         d.pop("units")
         d.pop("collision")
+        if not self.mounted:
+            d.pop("base_position")
+            d.pop("base_rotation")
+        for link in d["links"]:
+            if link["effort"] == math.inf:
+                link.pop("effort")
         return d
 
 
@@ -327,11 +346,13 @@ def _parse_link(rd: _Reader, raw, i, inertia_convention, units, length, angle) -
     d = rd.number(dh.get("d", 0.0), path + ("dh", "d"), **length)
     theta = rd.number(dh.get("theta", 0.0), path + ("dh", "theta"), **angle)
     travel = angle if joint == "revolute" else length
-    lim = rd.mapping(raw.get("limits"), path + ("limits",), {"lower", "upper", "velocity"}, optional=True)
+    lim = rd.mapping(raw.get("limits"), path + ("limits",), {"lower", "upper", "velocity", "effort"}, optional=True)
     lower = rd.number(lim.get("lower"), path + ("limits", "lower"), required=False, default=-math.inf, **travel)
     upper = rd.number(lim.get("upper"), path + ("limits", "upper"), required=False, default=math.inf, **travel)
     vel = rd.number(lim.get("velocity"), path + ("limits", "velocity"), required=False, positive=True,
                     default=math.inf, **{**travel, "bound": (MAX_VELOCITY, travel["bound"][1] + "/s")})
+    effort = rd.number(lim.get("effort"), path + ("limits", "effort"), required=False, positive=True,
+                       default=math.inf, bound=(MAX_EFFORT, "N m or N"))
     if lower >= upper:
         rd.fail(path + ("limits",), f"lower ({lower:g}) must be below upper ({upper:g})")
     mass = rd.number(raw.get("mass"), path + ("mass",), minimum=0.0, scale=MASS_UNITS[units["mass"]],
@@ -341,7 +362,7 @@ def _parse_link(rd: _Reader, raw, i, inertia_convention, units, length, angle) -
     inertia = _inertia_tensor(rd, raw.get("inertia"), path + ("inertia",), inertia_convention,
                               units["inertia"], INERTIA_UNITS[units["inertia"]])
     motor = Motor() if raw.get("motor") is None else rd.table(raw["motor"], path + ("motor",), MOTOR_KEYS, Motor)
-    return Link(name, joint, alpha, a, d, theta, mass, com, inertia, lower, upper, vel, motor)
+    return Link(name, joint, alpha, a, d, theta, mass, com, inertia, lower, upper, vel, effort, motor)
 
 
 def _check_com(rd: _Reader, links, tool_position):
@@ -378,6 +399,10 @@ def parse(data, source: str = "<robot>") -> RobotModel:
     tool_p = rd.vector(tool.get("position", [0, 0, 0]), ("tool", "position"), 3, **length)
     tool_rpy = rd.vector(tool.get("rpy", [0, 0, 0]), ("tool", "rpy"), 3, **angle)
     tool_R = tuple(tuple(float(x) for x in row) for row in rpy_matrix(*tool_rpy))
+    base = rd.mapping(data.get("base"), ("base",), {"position", "rpy"}, optional=True)
+    base_p = rd.vector(base.get("position", [0, 0, 0]), ("base", "position"), 3, **length)
+    base_rpy = rd.vector(base.get("rpy", [0, 0, 0]), ("base", "rpy"), 3, **angle)
+    base_R = tuple(tuple(float(x) for x in row) for row in rpy_matrix(*base_rpy))
     links_raw = data.get("links")
     if not isinstance(links_raw, list) or not links_raw:
         rd.fail(("links",), "expected a non-empty list of links")
@@ -396,8 +421,8 @@ def parse(data, source: str = "<robot>") -> RobotModel:
     if data.get("force_sensor") is not None:
         sensor = rd.table(data["force_sensor"], ("force_sensor",), SENSOR_KEYS, ForceSensor)
     geometry = collision.parse(rd, data.get("collision"), [l.name for l in links], length)
-    model = RobotModel(name, convention, links, gravity, tool_p, tool_R, iface, sensor, description, reference,
-                       tuple(units.items()), geometry)
+    model = RobotModel(name, convention, links, gravity, tool_p, tool_R, tuple(map(float, base_p)), base_R, iface,
+                       sensor, description, reference, tuple(units.items()), geometry)
     digest = hashlib.sha256(json.dumps(model.canonical(), sort_keys=True, default=repr).encode()).hexdigest()
     return dataclasses.replace(model, digest=digest)
 
@@ -405,6 +430,23 @@ def parse(data, source: str = "<robot>") -> RobotModel:
 def load_model(path) -> RobotModel:
     """Read and validate a robot YAML file (rdm.yamlsafe: errors name the line and the field)."""
     return parse(load(path))
+
+
+def rpy_angles(R) -> tuple:
+    """X-Y-Z fixed angles (r, p, y) of a rotation matrix, the inverse of `rpy_matrix` (p in [-pi/2, pi/2];
+    at p = +-pi/2 the roll is set to 0)."""
+    R = np.asarray(R, float)
+    p = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
+    if math.hypot(R[0, 0], R[1, 0]) < 1e-12:
+        return 0.0, p, math.atan2(-R[0, 1], R[1, 1])
+    return math.atan2(R[2, 1], R[2, 2]), p, math.atan2(R[1, 0], R[0, 0])
+
+
+def _mounting(model: RobotModel) -> str:
+    if not model.mounted:
+        return "world frame"
+    rpy = [round(math.degrees(x), 4) for x in rpy_angles(model.base_rotation)]
+    return f"p = {[round(x, 6) for x in model.base_position]} m, rpy = {rpy} deg (outputs in world axes)"
 
 
 def summary(model: RobotModel) -> str:
@@ -426,6 +468,7 @@ def summary(model: RobotModel) -> str:
              f"total mass   {model.total_mass:.3f} kg",
              f"gravity      {list(model.gravity)} m/s^2",
              f"tool         p = {[round(x, 6) for x in model.tool_position]} m",
+             f"base         {_mounting(model)}",
              f"zero params  {', '.join(zero) if zero else 'none'}",
              f"collision    {model.collision.summary() if model.collision else 'none'}",
              f"digest       {model.digest[:16]}"]

@@ -6,11 +6,16 @@ Rz(theta) Tz(d) Tx(a) Rx(alpha) of row i is split after the joint motion, so the
 Tx(a_i) Rx(alpha_i) moves in front of joint i+1 (it *is* the modified-DH twist/length of the next row)
 and the last one into the tool; each link's inertial data is re-expressed in the frame whose z is its
 own joint axis. Both conventions therefore share every derivation below.
+
+Mounting (the YAML's `base`): frame {0} sits at (base_R, base_p) in the world. The kinematics start
+from that pose, so every pose, Jacobian and link frame is in world axes; the dynamics run in the joint
+frames and need only gravity in frame {0} axes (`Chain.gravity` = base_R^T g_world) and the tool wrench,
+given in world axes, rotated into frame {0} (dynamics.rnea).
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -47,13 +52,19 @@ DEFAULT_LEVEL = 3
 class Chain:
     name: str
     joints: tuple
-    gravity: tuple
+    gravity: tuple        # frame {0} axes (the world's gravity turned by base_R^T)
     tool_p: tuple         # tool position in the last joint frame
     tool_R: tuple         # tool rotation in the last joint frame
     level: int = DEFAULT_LEVEL   # optimisation level (LEVELS): what the derivations may exploit
     # standard DH: (a_i, cos alpha_i, sin alpha_i) of Tx(a_i) Rx(alpha_i), which takes joint frame i to
     # the file's link frame {i} (where the YAML gives CoM, inertia, collision primitives); () for modified
     link_offsets: tuple = ()
+    base_R: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))   # frame {0} in the world, rows
+    base_p: tuple = (0.0, 0.0, 0.0)
+
+    @property
+    def mounted_rotation(self) -> bool:
+        return self.base_R != Chain.base_R
 
     @property
     def n(self) -> int:
@@ -100,8 +111,11 @@ def chain(model: RobotModel, level: int = DEFAULT_LEVEL) -> Chain:
         R = _rx(alpha_prev)
         tool_p = np.array([a_prev, 0.0, 0.0]) + R @ tool_p
         tool_R = R @ tool_R
-    return Chain(model.name, tuple(joints), tuple(model.gravity), tuple(map(float, tool_p)),
-                 tuple(tuple(float(snap_exact(x)) for x in row) for row in tool_R), level, tuple(offsets))
+    base_R = np.array(model.base_rotation, float)
+    return Chain(model.name, tuple(joints), tuple(float(snap_exact(x)) for x in base_R.T @ np.array(model.gravity)),
+                 tuple(map(float, tool_p)), tuple(tuple(float(snap_exact(x)) for x in row) for row in tool_R), level,
+                 tuple(offsets), tuple(tuple(float(snap_exact(x)) for x in row) for row in base_R),
+                 tuple(map(float, model.base_position)))
 
 
 def _transport(R, P, mass, ms, J):
@@ -149,4 +163,4 @@ def base_parameters(ch: Chain) -> Chain:
         J = 0.5 * (J + J.T)
         new.append(Joint(jt.alpha, jt.a, jt.d, jt.theta, jt.revolute, float(m), tuple(float(snap_exact(x)) for x in ms),
                          tuple(tuple(float(snap_exact(x)) for x in row) for row in J), jt.armature, jt.ca, jt.sa))
-    return Chain(ch.name, tuple(new), ch.gravity, ch.tool_p, ch.tool_R, ch.level, ch.link_offsets)
+    return replace(ch, joints=tuple(new))

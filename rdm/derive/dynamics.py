@@ -19,12 +19,16 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
     """Recursive Newton-Euler (InvDyn, 5.2.14; Craig, Introduction to Robotics, 3rd ed., (6.45)-(6.53),
     in Khalil & Dombre's customised form, 2002, ch. 9) on the level's link parameters. Any of qd, qdd,
     wrench may be None (zero); gravity toggles -g at the base. wrench = [f; n] exerted by the robot on
-    the environment at the tool point, base axes. Returns the joint forces (without armature)."""
+    the environment at the tool point, world axes (turned into frame {0} first when the robot is mounted).
+    Returns the joint forces (without armature)."""
     level = steps(ch)
     ch = level.link_parameters(ch)
     n = ch.n
     fe = Vec3(wrench[:3]) if wrench is not None else None
     ne = Vec3(wrench[3:]) if wrench is not None else None
+    if wrench is not None and ch.mounted_rotation:
+        base_T = Mat3(tuple(zip(*ch.base_R)))
+        fe, ne = (base_T @ fe).var(B), (base_T @ ne).var(B)
     F, N = [], []
     vd0 = -Vec3(ch.gravity) if gravity else None
     for i, w, wd, vd, point_acceleration in forward_motion(ch, B, trig, level, qd, qdd, vd0):

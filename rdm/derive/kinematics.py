@@ -102,13 +102,14 @@ class JointPose(NamedTuple):
 
 
 def frames(ch: Chain, B, trig: JointTrig):
-    """Base-frame rotation and origin of every joint frame, and of the tool: (Rs, ps), Rs[i] rows; the
-    product of the link transforms (3.3.1-3.3.2, Craig (3.6)).
+    """World rotation and origin of every joint frame, and of the tool: (Rs, ps), Rs[i] rows; the
+    product of the link transforms (3.3.1-3.3.2, Craig (3.6)) from frame {0}'s mounting (Chain.base_R,
+    base_p; the identity unless the robot is mounted).
 
     R_i = R_{i-1} Rx(alpha) Rz(theta): the twist mixes columns 1,2, the joint mixes columns 0,1.
     """
-    R = Mat3(((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)))
-    p = ZERO3
+    R = Mat3(ch.base_R)
+    p = Vec3(ch.base_p)
     Rs, ps = [], []
     for i, jt in enumerate(ch.joints):
         x, y, z = R.column(0), R.column(1), R.column(2)
@@ -126,7 +127,7 @@ def frames(ch: Chain, B, trig: JointTrig):
 
 def lever_arms(ch: Chain, B, trig: JointTrig, Rs):
     """p_t - o_i for every joint (the lever arms of 3.3.3), and the tool position p_t, summed from the
-    tool back to the base:
+    tool back to the base (plus frame {0}'s mounting position):
     r_n = R_n P_tool, r_{i-1} = r_i + a x_{i-1} + d z_i (the twisted frame's x and z columns, as in
     `frames`). The Jacobian needs only these differences: formed this way they cost no subtraction, and
     the forward chain of origins is not needed at all."""
@@ -134,9 +135,9 @@ def lever_arms(ch: Chain, B, trig: JointTrig, Rs):
     rs = [None] * ch.n
     for i in range(ch.n - 1, -1, -1):
         rs[i] = r
-        x = Rs[i - 1].column(0) if i else Vec3((1.0, 0.0, 0.0))
+        x = Rs[i - 1].column(0) if i else Mat3(ch.base_R).column(0)
         r = (r + x * ch.joints[i].a + Rs[i].column(2) * trig.d[i]).var(B)
-    return rs, r
+    return rs, (r + Vec3(ch.base_p)).var(B)
 
 
 def jacobian_columns(ch: Chain, Rs, rs):
