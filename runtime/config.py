@@ -95,7 +95,7 @@ from .plant import sensor as jr3
 from . import task as task_mod
 from .frames import rpy
 from .layout import LIMITS
-from .yamlio import Fields
+from .yamlio import Fields, check_number
 
 TOP = {"scenario", "description", "task", "duration_s", "initial", "cframe", "environment", "plant", "sensor",
        "controller", "obstacles", "avoidance", "variants", "plot", "ideal", "seed"}
@@ -110,6 +110,14 @@ MAX_LOG_ROWS = 500_000              # controller instants per run, one log row e
 MAX_PLANT_STEPS = 20_000_000        # RK4 steps per run: about a minute of computing
 MAX_SUBSTEPS_PER_PERIOD = LIMITS["RT_MAX_SUBSTEPS"]   # RK4 steps between two controller instants (rt.c's)
 # the plant and sensor sections' defaults (the file's keys, stribeck_velocity as v_s)
+MODES = ("modified", "original", "slotine-li", "ldpd")
+# slotine-li's defaults (the thesis gives no values, Q-35/Q-37): Lambda 10 1/s puts the reference's
+# error pole at the modified AHIC's lambda (5.4.2.1: 7.5-12.5); K_D 50 N m s/rad per joint; gamma 0 keeps
+# the parameters fixed (computed torque on the reference of C.4); the projection box +-(100 % + 0.05 SI)
+# about a^(0) lets a +30 % model error and a payload of the robot's scale be learnt
+SLOTINE_DEFAULTS = {"lambda_x": 10.0, "kd": 50.0, "gamma": 0.0, "relative": 1.0, "absolute": 0.05}
+# LDPD's gains of the thesis' runs (5.4.2.2: K_p = 10, K_v = 6.3)
+LDPD_DEFAULTS = {"kp": 10.0, "kv": 6.3}
 PLANT_DEFAULTS = {"model": "dynamic", "rate_hz": 1000.0, "friction": True, "actuators": True, "encoders": True,
                   "v_eps": 1e-4, "v_s": 0.01}
 SENSOR_DEFAULTS = {"filter": "7.81", "noise_n": 0.0, "noise_nm": 0.0, "adc": True, "overload_fault": True,
@@ -134,6 +142,15 @@ class ExternalForce:
 
 
 @dataclass
+class Contact2:
+    """environment.contact2: a material point of link `body` against a second plane (base axes)."""
+    body: int                 # 1..n
+    point: np.ndarray         # in the link's axes [m]
+    surface: Surface          # point, unit normal (out of the surface), stiffness, damping
+    task: dict | None         # {m, b, k, force, select, weight}: the additional task along the normal
+
+
+@dataclass
 class RunConfig:
     name: str                 # variant
     task: task_mod.Task
@@ -153,6 +170,7 @@ class RunConfig:
     extra: dict = field(default_factory=dict)
     obstacles: tuple = ()     # runtime.obstacles.Obstacle
     avoidance: object = None  # runtime.avoidance.Settings, or None: no collision model in the loop
+    contact2: Contact2 | None = None
 
 
 @dataclass
@@ -199,7 +217,7 @@ def variant_documents(doc: yamlsafe.Document, top: Fields, overridable) -> list:
 
 
 def parse_scenario(doc: yamlsafe.Document, dof: int, base_dir: Path) -> Scenario:
-    top = Fields(doc, (), TOP, ("scenario", "task"))
+    top = Fields(doc, (), TOP, ("scenario",))
     name = top.string("scenario")
     desc = str(top.obj.get("description", "") or "")
     plot = top.string("plot", "force", PLOTS)
@@ -211,16 +229,27 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
     top = Fields(doc, (), None)
     # task
     traw = doc.data.get("task")
-    if isinstance(traw, str):
+    co = top.sub("controller", CONTROLLER_KEYS)
+    mode = co.string("mode", "modified", MODES)
+    joint_task = _joint_task(co, dof) if co.has("joint_task") else None
+    if mode == "ldpd" and joint_task is None:
+        co.fail("joint_task", "mode ldpd needs a joint task {segments: [{t0, t1, q_deg}, ...]}")
+    if traw is None and joint_task is not None:
+        task = hold_task(joint_task[-1]["t1"])
+    elif isinstance(traw, str):
         tpath = (base_dir / traw) if not Path(traw).is_absolute() else Path(traw)
         if not tpath.exists():
             top.fail("task", f"task file not found: {tpath}")
         task = task_mod.load_task(tpath)
     elif isinstance(traw, dict):
         task = task_mod.parse_yaml_task(doc, ("task",))
+    elif traw is None:
+        top.fail("task", "missing (a task file or an inline task; mode ldpd: or a controller.joint_task)")
     else:
         top.fail("task", "expected a task file name or an inline task {segments: [...]}")
     duration = top.number("duration_s", task.duration, positive=True)
+    if joint_task is not None and joint_task[-1]["t1"] > duration and top.has("duration_s"):
+        top.fail("duration_s", f"shorter than the joint task ({joint_task[-1]['t1']:g} s)")
     # initial state
     ini = top.sub("initial", {"q_deg", "q", "qd"})
     if ini.has("q_deg") == ini.has("q"):
@@ -235,7 +264,7 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
     cframe = {"origin": origin, "offset": np.array(cf.vector("offset", 3, [0, 0, 0])),
               "R": rpy(*(np.array(cf.vector("rpy_deg", 3, [0, 0, 0])) * DEG))}
     # environment
-    env = top.sub("environment", {"surface", "external_force"})
+    env = top.sub("environment", {"surface", "external_force", "contact2"})
     surface, sframe = None, "C"
     if env.has("surface"):
         sf = env.sub("surface", {"frame", "point", "normal", "stiffness", "damping", "friction", "v_reg"},
@@ -255,14 +284,17 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
         if end <= start:
             ef.fail("end_s", f"must be after start_s ({start:g}), got {end:g}")
         external = ExternalForce(start, end, np.array(ef.vector("force", 3)))
+    contact2 = _contact2(env, dof) if env.has("contact2") else None
     # plant
-    pl = top.sub("plant", {"model", "rate_hz", "friction", "actuators", "encoders", "v_eps", "stribeck_velocity"})
+    pl = top.sub("plant", {"model", "rate_hz", "friction", "actuators", "encoders", "v_eps", "stribeck_velocity",
+                           "payload"})
     d = PLANT_DEFAULTS
     plant = {"model": pl.string("model", d["model"], ("dynamic", "kinematic")),
              "rate_hz": pl.number("rate_hz", d["rate_hz"], minimum=1000.0),
              "friction": pl.boolean("friction", d["friction"]), "actuators": pl.boolean("actuators", d["actuators"]),
              "encoders": pl.boolean("encoders", d["encoders"]), "v_eps": pl.number("v_eps", d["v_eps"], positive=True),
-             "v_s": pl.number("stribeck_velocity", d["v_s"], positive=True)}
+             "v_s": pl.number("stribeck_velocity", d["v_s"], positive=True),
+             "payload": _payload(pl) if pl.has("payload") else None}
     # sensor
     se = top.sub("sensor", {"filter", "noise_n", "noise_nm", "adc", "overload_fault", "nan_at_s"})
     d = SENSOR_DEFAULTS
@@ -275,20 +307,21 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
               "overload_fault": se.boolean("overload_fault", d["overload_fault"]),
               "nan_at_s": se.number("nan_at_s", d["nan_at_s"], minimum=0.0)}
     # controller
-    co = top.sub("controller", {"mode", "rate_hz", "jitter_s", "kp", "kv", "lambda", "wp", "wo", "wv",
-                                "friction_compensation", "jla", "dt_max_s"})
-    mode = co.string("mode", "modified", ("modified", "original"))
+    ldpd = mode == "ldpd"
+    gains = (dof, LDPD_DEFAULTS["kp"], LDPD_DEFAULTS["kv"]) if ldpd else (6, 100.0, 20.0)
     ctrl = {"mode": mode,
             "rate_hz": co.number("rate_hz", 200.0, positive=True),
-            "kp": co.vector("kp", 6, [100.0] * 6, broadcast=True, minimum=0.0),
-            "kv": co.vector("kv", 6, [20.0] * 6, broadcast=True, minimum=0.0),
+            "kp": co.vector("kp", gains[0], [gains[1]] * gains[0], broadcast=True, minimum=0.0),
+            "kv": co.vector("kv", gains[0], [gains[2]] * gains[0], broadcast=True, minimum=0.0),
             # lambda = 10 (5.4.2.1: 7.5-12.5 suits most cases); the original AHIC has no damping
             "lambda": co.number("lambda", 10.0 if mode == "modified" else 0.0, minimum=0.0),
             "wp": co.vector("wp", 3, [1000.0] * 3, broadcast=True, minimum=0.0),
             "wo": co.vector("wo", 3, [100.0] * 3, broadcast=True, minimum=0.0),
             "wv": co.vector("wv", dof, [1.0] * dof, broadcast=True, positive=True),
             "friction_compensation": co.boolean("friction_compensation", False),
-            "dt_max_s": co.number("dt_max_s", 0.05, positive=True)}
+            "friction_scale": co.number("friction_scale", 1.0, minimum=0.0),
+            "dt_max_s": co.number("dt_max_s", 0.05, positive=True),
+            "joint_task": joint_task, **_slotine(co, dof)}
     jit = co.obj.get("jitter_s")
     if jit is not None:
         jit = co.vector("jitter_s", 2, positive=True)
@@ -304,7 +337,110 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
     ideal = top.boolean("ideal", False)
     obstacles = obstacle_list(doc, top)
     return RunConfig(vname, task, duration, q0, qd0, cframe, surface, sframe, external, plant, sensor, ctrl,
-                     ideal, seed, doc.source, obstacles=obstacles, avoidance=_avoidance(doc, top, dof, obstacles))
+                     ideal, seed, doc.source, obstacles=obstacles, avoidance=_avoidance(doc, top, dof, obstacles),
+                     contact2=contact2)
+
+
+CONTROLLER_KEYS = {"mode", "rate_hz", "jitter_s", "kp", "kv", "lambda", "wp", "wo", "wv", "friction_compensation",
+                   "friction_scale", "jla", "dt_max_s", "lambda_x", "kd", "gamma", "theta", "projection",
+                   "joint_task"}
+
+
+def hold_task(T: float) -> task_mod.Task:
+    """A task of one segment to T with both subtasks disabled (the TG holds the initial pose): the
+    Cartesian task of a joint-space controller (ldpd), logged only."""
+    seg = task_mod.Segment(T, False, (None,) * 3, False, (None,) * 3, (1,) * 6, (1.0,) * 6, (0.0,) * 6,
+                           (0.0,) * 6, (0.0,) * 6)
+    return task_mod.Task((seg,), "joint_task")
+
+
+def _joint_task(co: Fields, dof: int) -> list:
+    """controller.joint_task: [{t0, t1, q (rad)}] with 0 <= t0 < t1 <= the next segment's t0."""
+    jt = co.sub("joint_task", {"segments"}, ("segments",))
+    raw = jt.obj["segments"]
+    if not isinstance(raw, list) or not raw:
+        jt.fail("segments", "expected a non-empty list of {t0, t1, q_deg}")
+    out, prev = [], 0.0
+    for i in range(len(raw)):
+        sg = Fields(co.doc, jt.path + ("segments", i), {"t0", "t1", "q_deg"}, ("t0", "t1", "q_deg"))
+        t0 = sg.number("t0", minimum=prev)
+        t1 = sg.number("t1")
+        if t1 <= t0:
+            sg.fail("t1", f"must be after t0 ({t0:g} s), got {t1:g}")
+        out.append({"t0": t0, "t1": t1, "q": np.array(sg.vector("q_deg", dof)) * DEG})
+        prev = t1
+    return out
+
+
+def _slotine(co: Fields, dof: int) -> dict:
+    """The slotine-li keys (C.4, C.5): lambda_x (6), kd (n), gamma (a scalar or p values: p is checked
+    with the robot, runtime.loop), theta, projection (None: none)."""
+    d = SLOTINE_DEFAULTS
+    out = {"lambda_x": co.vector("lambda_x", 6, [d["lambda_x"]] * 6, broadcast=True, minimum=0.0),
+           "kd": co.vector("kd", dof, [d["kd"]] * dof, broadcast=True, minimum=0.0)}
+    g = co.obj.get("gamma", d["gamma"])
+    out["gamma"] = (co.number("gamma", d["gamma"], minimum=0.0) if not isinstance(g, list)
+                    else co.vector("gamma", len(g), minimum=0.0))
+    th = co.obj.get("theta", "nominal")
+    if isinstance(th, dict):
+        tf = co.sub("theta", {"mass_scale", "first_moment_scale"})
+        th = {"mass_scale": tf.number("mass_scale", 1.0, positive=True),
+              "first_moment_scale": tf.number("first_moment_scale", 1.0)}
+    elif th not in ("plant", "nominal"):
+        co.fail("theta", f"must be plant, nominal or {{mass_scale, first_moment_scale}}, got {th!r}")
+    out["theta"] = th
+    pr = co.obj.get("projection", {})
+    if pr == "none":
+        out["projection"] = None
+    else:
+        pf = co.sub("projection", {"relative", "absolute"})
+        out["projection"] = {"relative": pf.number("relative", d["relative"], minimum=0.0),
+                             "absolute": pf.number("absolute", d["absolute"], minimum=0.0)}
+    return out
+
+
+def _contact2(env: Fields, dof: int) -> Contact2:
+    c2 = env.sub("contact2", {"body", "point", "surface", "task"}, ("body", "point", "surface"))
+    body = int(c2.number("body", minimum=1, maximum=dof, integer=True))
+    sf = c2.sub("surface", {"point", "normal", "stiffness", "damping"}, ("point", "normal", "stiffness"))
+    n = np.array(sf.vector("normal", 3))
+    if np.linalg.norm(n) < 1e-9:
+        sf.fail("normal", "must be a non-zero vector")
+    surface = Surface(np.array(sf.vector("point", 3)), n / np.linalg.norm(n), sf.number("stiffness", positive=True),
+                      sf.number("damping", 0.0, minimum=0.0))
+    task = None
+    if c2.has("task"):
+        tf = c2.sub("task", {"m", "b", "k", "force_n", "select", "weight"}, ("m", "b", "select"))
+        select = int(tf.number("select", minimum=0, maximum=1, integer=True))
+        task = {"m": tf.number("m", positive=True), "b": tf.number("b", minimum=0.0),
+                "k": tf.number("k", None if select else 0.0, minimum=0.0),
+                "force": tf.number("force_n", 0.0 if select else None),
+                "select": select, "weight": tf.number("weight", 1000.0, positive=True)}
+    return Contact2(body, np.array(c2.vector("point", 3)), surface, task)
+
+
+def _payload(pl: Fields) -> dict:
+    pf = pl.sub("payload", {"mass_kg", "com", "inertia"}, ("mass_kg",))
+    inertia = np.zeros((3, 3))
+    if pf.has("inertia"):
+        rows = pf.obj["inertia"]
+        if not isinstance(rows, list) or len(rows) != 3:
+            pf.fail("inertia", f"expected a 3 x 3 matrix [[..], [..], [..]], got {rows!r}")
+        inertia = np.array([_row3(pf, i, rows[i]) for i in range(3)])
+        if not np.allclose(inertia, inertia.T, rtol=0, atol=1e-12 * max(1.0, np.abs(inertia).max())):
+            pf.fail("inertia", "must be symmetric")
+        if np.linalg.eigvalsh(inertia).min() < -1e-12 * max(1.0, np.abs(inertia).max()):
+            pf.fail("inertia", "must be positive semi-definite")
+    return {"mass_kg": pf.number("mass_kg", positive=True), "com": np.array(pf.vector("com", 3, [0, 0, 0])),
+            "inertia": inertia}
+
+
+def _row3(pf: Fields, i: int, v) -> list:
+    """Row i of payload.inertia: 3 numbers, a bad entry named by its line and index."""
+    path = pf.path + ("inertia", i)
+    if not isinstance(v, list) or len(v) != 3:
+        pf.doc.fail(path, f"expected 3 numbers, got {v!r}")
+    return [check_number(x, lambda p, j=j: pf.doc.fail(path + (j,), p)) for j, x in enumerate(v)]
 
 
 def obstacle_list(doc: yamlsafe.Document, top: Fields) -> tuple:

@@ -42,6 +42,7 @@ class Result:
         return self.log["t"]
 
 
+MODE_CODES = {"original": 0, "modified": 1}     # rt_sim.mode (2: the joint PID of runtime.tracking)
 FRICTION_COMPENSATION_DEAD_BAND = 0.01    # rad/s: sgn(qd) of the compensation (5.2.15) is linear below it
 
 
@@ -171,7 +172,10 @@ class Simulation:
         s.RC = list(C.R.ravel())
         s.pC = list(C.p)
         # --- controller
-        s.mode = 1 if ctrl["mode"] == "modified" else 0
+        if ctrl["mode"] not in MODE_CODES or cfg.contact2 is not None or pc["payload"] is not None:
+            raise RdmInputError("controller.mode", f"{ctrl['mode']} / contact2 / payload: not in this loop yet",
+                                cfg.source)
+        s.mode = MODE_CODES[ctrl["mode"]]
         s.kp, s.kv = list(ctrl["kp"]), list(ctrl["kv"])
         s.lam = ctrl["lambda"]
         s.wp, s.wo, s.wv = list(ctrl["wp"]), list(ctrl["wo"]), list(ctrl["wv"])
