@@ -9,7 +9,7 @@ from rdm.cli import FORCE_HELP, ROBOT_HELP, Command, robot_arguments
 def _simulate_arguments(p):
     p.add_argument("name")
     p.add_argument("--out", default=None)
-    p.add_argument("--robot", default="rediestro", help=ROBOT_HELP)
+    p.add_argument("--robot", default=None, help=ROBOT_HELP + "; default: the scenario's robot: (rediestro)")
     p.add_argument("--force", action="store_true", help=FORCE_HELP)
 
 

@@ -137,3 +137,20 @@ def surface_plot(res, out: Path, title: str):
     a3.legend()
     a3.grid(alpha=0.3)
     return save(fig, out)
+
+
+def measures_plot(results, series: dict, out: Path, title: str):
+    """What an experiment measures over time (runtime.scenarios.ch4): one panel per quantity, every
+    variant on it. `series`: {variant: {panel label: values over that run's t}}."""
+    labels = list(dict.fromkeys(k for per in series.values() for k in per))
+    fig, axes = _figure(len(labels), title)
+    for ax, label in zip(np.atleast_1d(axes), labels):
+        for res in results:
+            y = series.get(res.name, {}).get(label)
+            if y is not None:
+                ax.plot(res.t, y, label=res.name)
+        ax.set_ylabel(textwrap.fill(label, 24))
+        ax.grid(True, alpha=0.3)
+    np.atleast_1d(axes)[0].legend(loc="best", fontsize=8)
+    np.atleast_1d(axes)[-1].set_xlabel("t [s]")
+    return save(fig, out)

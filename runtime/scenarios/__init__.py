@@ -2,7 +2,10 @@
 
 NAME is one of the scenario files in this directory (`available()`: table5-3, self-motion,
 impedance-step, surface-cleaning, and the Chapter 3 experiments ch3-*) or the path of a scenario YAML
-file of your own. A file's `kind` selects its runner: absent, the AHIC simulation (runtime/config.py);
+file of your own. A file may name the robot it is written for (`robot:` a bundled robot's name or a
+description file relative to the scenario file, e.g. robots/planar3_ch4.yaml for the Chapter 4
+experiments); `--robot` overrides it, and without either the robot is REDIESTRO. A file's `kind`
+selects its runner: absent, the AHIC simulation (runtime/config.py);
 `configuration-control`, the kinematic configuration-control experiments of Chapter 3
 (runtime/scenarios/ch3.py). DIR (default runs/NAME/) receives summary.json, one log per variant
 (log_<variant>.npz) and the PNG plots (ch3: also the 3-D snapshots and replay.html).
@@ -17,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rdm import yamlsafe
 from rdm.build import write_atomic
 from rdm.errors import RdmFault, RdmInputError
 
@@ -40,8 +44,13 @@ def resolve(name: str) -> Path:
 
 
 def load(name: str, robot):
-    from ..config import load_scenario
-    return load_scenario(resolve(name), robot.dof)
+    """The parsed Scenario of a scenario name or file for `robot` (its `robot:` key set aside)."""
+    from ..config import parse_scenario
+    path = resolve(name)
+    doc = yamlsafe.load(path)
+    if not isinstance(doc.data, dict):
+        raise RdmInputError("document", "expected a mapping (scenario: ..., task: ..., ...)", str(path))
+    return parse_scenario(scenario_robot(doc, path.parent)[1], robot.dof, path.parent)
 
 
 def run_runs(scenario, robot):
@@ -50,11 +59,23 @@ def run_runs(scenario, robot):
     return [Simulation(robot, cfg).run() for cfg in scenario.runs]
 
 
-def summarise(scenario, results) -> dict:
+def plant_of(robot, cfg):
+    """The plant robot of a run: `robot`, or with plant.payload runtime.payload.plant_robot."""
+    pay = cfg.plant.get("payload")
+    if pay is None:
+        return robot
+    from ..payload import plant_robot
+    return plant_robot(robot, pay["mass_kg"], pay["com"], pay.get("inertia"))
+
+
+def summarise(scenario, results, robot=None, measures=()) -> dict:
+    """(summary, extras) of the runs; with `measures` (runtime.scenarios.ch4) and the robot, each run's
+    entry also has those fields and extras["measures"] their series over time (for the plot)."""
     from .. import ideal, metrics
     from ..loop import collision_summary
+    from . import ch4
     runs = {}
-    extras = {}
+    extras = {"measures": {}} if measures else {}
     for res in results:
         cfg = res.config
         entry = {"sim_time_s": res.sim_time, "wall_time_s": res.wall_time,
@@ -71,6 +92,10 @@ def summarise(scenario, results) -> dict:
             entry["max_relative_deviation_from_ideal"] = max(dev.values()) if dev else None
             entry["deviation_from_ideal"] = dev
             extras[res.name] = (X, F)
+        if measures:
+            fields, series = ch4.measure(measures, robot, res, plant_of(robot, cfg))
+            entry.update(fields)
+            extras["measures"][res.name] = series
         runs[res.name] = entry
     return _finite({"scenario": scenario.name, "description": scenario.description, "runs": runs}), extras
 
@@ -94,6 +119,9 @@ def write_outputs(scenario, results, summary, extras, out: Path, started: float 
     """The logs, the plot and summary.json (last, with the command's wall time since `started`)."""
     from .. import plots
     written = []
+    if extras.get("measures"):
+        written.append(plots.measures_plot(results, extras["measures"], out / f"{scenario.name}_measures.png",
+                                           f"{scenario.name}: what the experiment measures"))
     for res in results:
         path = out / f"log_{res.name}.npz"
         arrays = {k: v for k, v in res.log.items()}
@@ -131,24 +159,58 @@ def write_summary(summary: dict, out: Path, started: float | None = None) -> Pat
     return write_atomic(out / "summary.json", lambda f: f.write(text.encode()))
 
 
-def run_scenario(name: str, out=None, robot="rediestro", quiet: bool = False, force: bool = False) -> dict:
+RUNNER_KEYS = ("robot", "measure")
+
+
+def scenario_robot(doc, folder: Path):
+    """The robot a scenario document names (`robot:`; a bundled name, or a file relative to `folder`;
+    None without), and the document without the keys read here (RUNNER_KEYS: `robot`, and `measure`,
+    runtime.scenarios.ch4), which the runners' key checks do not know."""
+    data = {k: v for k, v in doc.data.items() if k not in RUNNER_KEYS}
+    stripped = yamlsafe.Document(data, doc.lines, doc.source)
+    if "robot" not in doc.data:
+        return None, stripped
+    name = doc.data["robot"]
+    if not isinstance(name, str) or not name:
+        doc.fail(("robot",), "expected a bundled robot's name or a description file relative to the scenario")
+    from rdm.loader import bundled_robots
+    target = name if name in bundled_robots() else folder / name
+    if not isinstance(target, str) and not target.is_file():
+        doc.fail(("robot",), f"no bundled robot or file {name!r} (bundled: {', '.join(bundled_robots())})")
+    return target, stripped
+
+
+def load_robot(target, force: bool = False):
+    """rdm.load of a scenario's robot; a description file of the scenarios' own (robots/) is built in
+    the bundled robots' generated/ folder, so it is cached like them."""
+    import rdm
+    from rdm.loader import default_out, resolve_robot
+    out = None if isinstance(target, str) else default_out(resolve_robot("planar3"))
+    return rdm.load(target, out=out, force=force)
+
+
+def run_scenario(name: str, out=None, robot=None, quiet: bool = False, force: bool = False) -> dict:
     """Run a scenario, write summary.json, the logs and the plot to `out` (default runs/NAME/) and
     return the summary. `robot`: an rdm.Robot, or a description file or bundled robot's name to load
-    (`force`: past rdm.generate.MAX_DOF); the wall time reported covers that too. A run that faults
+    (`force`: past rdm.generate.MAX_DOF); None: the scenario's `robot:` (default rediestro); the wall
+    time reported covers loading it too. A run that faults
     still writes everything, then raises rdm.errors.RdmFault naming the variant, the time and what
     went wrong (the first non-finite quantity when the plant diverged)."""
-    import rdm
-    from rdm import yamlsafe
-
     from ..config import parse_scenario
     from ..loop import Simulation
     from . import ch3
     started = time.perf_counter()
     path = resolve(name)
-    rob = robot if hasattr(robot, "forward_kinematics") else rdm.load(robot, force=force)
     doc = yamlsafe.load(path)
     if not isinstance(doc.data, dict):
         raise RdmInputError("document", "expected a mapping (scenario: ..., task: ..., ...)", str(path))
+    from . import ch4
+    measures = ch4.parse_measures(doc)
+    named, doc = scenario_robot(doc, path.parent)
+    if hasattr(robot, "forward_kinematics"):
+        rob = robot
+    else:
+        rob = load_robot(robot if robot is not None else named if named is not None else "rediestro", force)
     if "kind" in doc.data:
         if doc.data["kind"] != ch3.KIND:
             doc.fail(("kind",), f"unknown scenario kind {doc.data['kind']!r} (known: {ch3.KIND}; "
@@ -158,7 +220,7 @@ def run_scenario(name: str, out=None, robot="rediestro", quiet: bool = False, fo
     sims = [Simulation(rob, cfg) for cfg in scenario.runs]        # a refused robot: before anything is written
     out = output_dir(out if out is not None else Path("runs") / scenario.name)
     results = [sim.run() for sim in sims]
-    summary, extras = summarise(scenario, results)
+    summary, extras = summarise(scenario, results, rob, measures)
     try:
         write_outputs(scenario, results, summary, extras, out, started)
     except OSError as e:
