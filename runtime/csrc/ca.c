@@ -577,18 +577,375 @@ static int collision_rows(ca_sim *c, const frames *f, double t, int level, doubl
     return nr;
 }
 
+/* ------------------------------------------------------------------ optimisation and joint-combination rows */
+/* Derivatives of the tool's Jacobian columns along "slots" (direction vectors in joint space: e_j for
+ * d/dq_j, qd for d/dt at qdd = 0). For revolute joint j and a vector attached to the bodies after it,
+ * d/dq_j is z_j x (.) (a derivation of the cross product), so with colP_k = z_k x (P - o_k):
+ *   d colP_k / dq_j = z_j x colP_k (j < k, revolute j; 0 for prismatic j),  z_k x colP_j (j >= k),
+ *   d z_k / dq_j = z_j x z_k (j < k, revolute j), 0 otherwise,
+ * a prismatic column k being colP_k = z_k, colO_k = 0; higher derivatives by the Leibniz rule. */
+typedef struct kin {
+    double z[N][3], cp[N][3];               /* joint axes, J_P columns at the tool point */
+    int rev[N];
+} kin;
+
+static void make_kin(const ca_sim *c, const frames *f, kin *K)
+{
+    const double *oT = f->o + 3 * N;
+    int k;
+    for (k = 0; k < N; k++) {
+        double o[3], r[3];
+        joint_axis(c, f, k, K->z[k], o);
+        K->rev[k] = !c->prismatic[k];
+        r[0] = oT[0] - o[0], r[1] = oT[1] - o[1], r[2] = oT[2] - o[2];
+        if (K->rev[k]) cross3(K->z[k], r, K->cp[k]);
+        else memcpy(K->cp[k], K->z[k], sizeof K->cp[k]);
+    }
+}
+
+static void dz(const kin *K, int k, const double *const *sl, int ns, double *out);
+static void dP(const kin *K, int k, const double *const *sl, int ns, double *out);
+
+/* Leibniz: the derivative along sl (ns slots) of x_a x y_b, x = z_a (axis) and y = z_b or colP_b. */
+static void d_cross(const kin *K, int a, int b, int b_is_col, const double *const *sl, int ns, double *out)
+{
+    int mask, i;
+    out[0] = out[1] = out[2] = 0.0;
+    for (mask = 0; mask < (1 << ns); mask++) {
+        const double *s1[3] = {NULL, NULL, NULL}, *s2[3] = {NULL, NULL, NULL};
+        double x[3], y[3], xy[3];
+        int n1 = 0, n2 = 0;
+        for (i = 0; i < ns; i++) {
+            if (mask >> i & 1) s1[n1++] = sl[i];
+            else s2[n2++] = sl[i];
+        }
+        dz(K, a, s1, n1, x);
+        if (b_is_col) dP(K, b, s2, n2, y);
+        else dz(K, b, s2, n2, y);
+        cross3(x, y, xy);
+        out[0] += xy[0], out[1] += xy[1], out[2] += xy[2];
+    }
+}
+
+static void dz(const kin *K, int k, const double *const *sl, int ns, double *out)
+{
+    int j, i;
+    double t[3];
+    if (ns == 0) {
+        memcpy(out, K->z[k], 3 * sizeof *out);
+        return;
+    }
+    out[0] = out[1] = out[2] = 0.0;
+    for (j = 0; j < k; j++) {
+        if (!K->rev[j] || sl[0][j] == 0.0) continue;
+        d_cross(K, j, k, 0, sl + 1, ns - 1, t);
+        for (i = 0; i < 3; i++) out[i] += sl[0][j] * t[i];
+    }
+}
+
+static void dP(const kin *K, int k, const double *const *sl, int ns, double *out)
+{
+    int j, i;
+    double t[3];
+    if (ns == 0) {
+        memcpy(out, K->cp[k], 3 * sizeof *out);
+        return;
+    }
+    if (!K->rev[k]) {
+        dz(K, k, sl, ns, out);
+        return;
+    }
+    out[0] = out[1] = out[2] = 0.0;
+    for (j = 0; j < N; j++) {
+        if (sl[0][j] == 0.0 || (j < k && !K->rev[j])) continue;
+        if (j < k) d_cross(K, j, k, 1, sl + 1, ns - 1, t);
+        else d_cross(K, k, j, 1, sl + 1, ns - 1, t);
+        for (i = 0; i < 3; i++) out[i] += sl[0][j] * t[i];
+    }
+}
+
+/* The derivative along sl of the main task's active row r (act[r] of [J_P; J_O]). */
+static void d_row(const kin *K, int row, const double *const *sl, int ns, double *out)
+{
+    int k;
+    for (k = 0; k < N; k++) {
+        double x[3];
+        if (row < 3) dP(K, k, sl, ns, x);
+        else if (K->rev[k]) dz(K, k, sl, ns, x);
+        else x[0] = x[1] = x[2] = 0.0;
+        out[k] = x[row % 3];
+    }
+}
+
+/* The generalised cross product of the N - 1 rows R: n_i = det [R; e_i^T], so det [R; n^T] = |n|^2 > 0
+ * (the fixed sign convention of N_e; for N = 3 the cross product of the two rows). */
+static void gcp(const double (*R)[N], double *n)
+{
+    int i, r, col, piv;
+    for (i = 0; i < N; i++) {
+        double M[N][N], det = 1.0;
+        memcpy(M, R, (N - 1) * sizeof M[0]);
+        for (col = 0; col < N; col++) M[N - 1][col] = col == i;
+        for (col = 0; col < N; col++) {
+            piv = col;
+            for (r = col + 1; r < N; r++)
+                if (fabs(M[r][col]) > fabs(M[piv][col])) piv = r;
+            if (M[piv][col] == 0.0) {
+                det = 0.0;
+                break;
+            }
+            if (piv != col) {
+                double tmp[N];
+                memcpy(tmp, M[col], sizeof tmp);
+                memcpy(M[col], M[piv], sizeof tmp);
+                memcpy(M[piv], tmp, sizeof tmp);
+                det = -det;
+            }
+            det *= M[col][col];
+            for (r = col + 1; r < N; r++) {
+                double fct = M[r][col] / M[col][col];
+                int cc;
+                for (cc = col; cc < N; cc++) M[r][cc] -= fct * M[col][cc];
+            }
+        }
+        n[i] = det;
+    }
+}
+
+/* Derivative of n = gcp(rows) along slots a (and b): n is multilinear in the rows, so
+ * n_a = sum_r gcp(.. R_r,a ..), n_ab = sum_r gcp(.. R_r,ab ..) + sum_{r != s} gcp(.. R_r,a .. R_s,b ..).
+ * R0, Ra, Rb, Rab: the rows and their derivatives (Rb, Rab NULL: first derivative only). */
+static void d_gcp(const double (*R0)[N], const double (*Ra)[N], const double (*Rb)[N], const double (*Rab)[N],
+                  double *out)
+{
+    double M[N - 1][N], t[N];
+    int r, s, i;
+    for (i = 0; i < N; i++) out[i] = 0.0;
+    for (r = 0; r < N - 1; r++) {
+        memcpy(M, R0, sizeof M);
+        memcpy(M[r], Rb ? Rab[r] : Ra[r], sizeof M[r]);
+        gcp((const double (*)[N])M, t);
+        for (i = 0; i < N; i++) out[i] += t[i];
+        for (s = 0; Rb && s < N - 1; s++) {
+            if (s == r) continue;
+            memcpy(M, R0, sizeof M);
+            memcpy(M[r], Ra[r], sizeof M[r]);
+            memcpy(M[s], Rb[s], sizeof M[s]);
+            gcp((const double (*)[N])M, t);
+            for (i = 0; i < N; i++) out[i] += t[i];
+        }
+    }
+}
+
+static double dotn(const double *a, const double *b)
+{
+    double s = 0.0;
+    int i;
+    for (i = 0; i < N; i++) s += a[i] * b[i];
+    return s;
+}
+
+/* Derivatives of psi along slots a = e_j, b = e_l, c = v, from sigma = s^T s, s_k = u . colP_k
+ * (compatibility, psi = -1/sigma): s[m] holds s and its derivatives, indexed by the subset mask m of
+ * {a, b, c} (bit 0 a, 1 b, 2 c); returns the derivative of psi along the slots of `mask`. */
+static double compat_psi(const double (*s)[N], int mask)
+{
+    double sg[8] = {0.0}, S;
+    int m, m1;
+    for (m = 0; m < 8; m++) {                   /* sigma's derivatives: sum over splits of m */
+        if ((m & mask) != m) continue;
+        for (m1 = m;; m1 = (m1 - 1) & m) {
+            sg[m] += dotn(s[m1], s[m & ~m1]);
+            if (m1 == 0) break;
+        }
+    }
+    S = sg[0];
+    switch (mask) {
+    case 1: case 2: case 4:
+        return sg[mask] / (S * S);
+    case 3: case 5: case 6: {
+        int x = mask & -mask, y = mask & ~x;
+        return -2.0 * sg[x] * sg[y] / (S * S * S) + sg[mask] / (S * S);
+    }
+    case 7:
+        return 6.0 * sg[1] * sg[2] * sg[4] / (S * S * S * S)
+               - 2.0 * (sg[3] * sg[4] + sg[5] * sg[2] + sg[6] * sg[1]) / (S * S * S) + sg[7] / (S * S);
+    default:
+        return -1.0 / S;
+    }
+}
+
+/* The optimisation row (2.3.26-2.3.28): Z = N_e^T g, g = dpsi/dq, J_c,l = dN_e/dq_l . g + N_e . dg/dq_l,
+ * and with qd (v) Jdot_c,l = d/dt J_c,l = N_lv . g + N_l . g_v + N_v . g_l + N_e . g_lv (qdd = 0), all
+ * analytic: N_e = n / |n|, n = gcp of the active rows,
+ *   N_a = (n_a - N (N . n_a)) / |n|,
+ *   N_ab = [n_ab - N_b (N . n_a) - N (N_b . n_a + N . n_ab)] / |n| - N_a (N . n_b) / |n|.
+ * Returns -1 if the active rows are not n - 1 or are rank deficient (message in c->msg). */
+static int opt_row(ca_sim *c, const frames *f, const double *q, const double *qd, double *Z, double *Jc,
+                   double *Jcdot)
+{
+    kin K;
+    int act[6], m = 0, i, j, l, r;
+    double R0[N - 1][N], Rl[N][N - 1][N], Rv[N - 1][N], Rlv[N][N - 1][N];
+    double n0[N], nl[N][N], nv[N], nlv[N][N], Nn[N], Nl[N][N], Nv[N], Nlv[N][N], nu;
+    double g[N], gl[N][N], gv[N], glv[N][N];
+    double e[N][N];
+    for (i = 0; i < 6; i++)
+        if ((i < 3 ? c->wp[i] : c->wo[i - 3]) > 0.0) {
+            if (m == N - 1) {
+                m++;
+                break;
+            }
+            act[m++] = i;
+        }
+    if (m != N - 1) {
+        snprintf(c->msg, sizeof c->msg, "the optimisation task needs exactly n - 1 = %d main-task rows "
+                 "(wp, wo > 0)", N - 1);
+        return -1;
+    }
+    make_kin(c, f, &K);
+    memset(Nv, 0, sizeof Nv);                    /* the qd terms stay 0 without qd */
+    memset(Nlv, 0, sizeof Nlv);
+    memset(glv, 0, sizeof glv);
+    for (i = 0; i < N; i++)
+        for (j = 0; j < N; j++) e[i][j] = i == j;
+    for (r = 0; r < N - 1; r++) {
+        d_row(&K, act[r], NULL, 0, R0[r]);
+        for (l = 0; l < N; l++) {
+            const double *sl[2] = {e[l], qd};
+            d_row(&K, act[r], sl, 1, Rl[l][r]);
+            if (qd) d_row(&K, act[r], sl, 2, Rlv[l][r]);
+        }
+        if (qd) {
+            const double *sv[1] = {qd};
+            d_row(&K, act[r], sv, 1, Rv[r]);
+        }
+    }
+    gcp((const double (*)[N])R0, n0);
+    nu = sqrt(dotn(n0, n0));
+    if (!(nu > 0.0)) {
+        snprintf(c->msg, sizeof c->msg, "the optimisation task: the main-task rows are singular (no unique "
+                 "null vector N_e)");
+        return -1;
+    }
+    for (i = 0; i < N; i++) Nn[i] = n0[i] / nu;
+    for (l = 0; l < N; l++) {
+        double a;
+        d_gcp((const double (*)[N])R0, (const double (*)[N])Rl[l], NULL, NULL, nl[l]);
+        a = dotn(Nn, nl[l]);
+        for (i = 0; i < N; i++) Nl[l][i] = (nl[l][i] - Nn[i] * a) / nu;
+    }
+    if (qd) {
+        double a, b;
+        d_gcp((const double (*)[N])R0, (const double (*)[N])Rv, NULL, NULL, nv);
+        b = dotn(Nn, nv);
+        for (i = 0; i < N; i++) Nv[i] = (nv[i] - Nn[i] * b) / nu;
+        for (l = 0; l < N; l++) {
+            double nab;
+            d_gcp((const double (*)[N])R0, (const double (*)[N])Rl[l], (const double (*)[N])Rv,
+                  (const double (*)[N])Rlv[l], nlv[l]);
+            a = dotn(Nn, nl[l]);
+            nab = dotn(Nn, nlv[l]);
+            for (i = 0; i < N; i++)
+                Nlv[l][i] = (nlv[l][i] - Nv[i] * a - Nn[i] * (dotn(Nv, nl[l]) + nab)) / nu - Nl[l][i] * b / nu;
+        }
+    }
+    /* psi's gradient g, Hessian gl[l][j], and with qd g_v = H v, glv[l][j] = d/dt H */
+    if (c->opt == CA_OPT_JLA_P) {
+        double p = c->opt_p, psi = 0.0;
+        for (j = 0; j < N; j++) {
+            double x = (q[j] - c->opt_qc[j]) / c->opt_dq[j], ax = fabs(x), kp = pow(c->opt_k[j], p);
+            double sg = x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0), d = c->opt_dq[j];
+            psi += kp * pow(ax, p);
+            g[j] = p * kp * pow(ax, p - 1.0) * sg / d;
+            for (l = 0; l < N; l++) gl[l][j] = glv[l][j] = 0.0;
+            gl[j][j] = p * (p - 1.0) * kp * pow(ax, p - 2.0) / (d * d);
+            if (qd) glv[j][j] = p == 2.0 || ax == 0.0 ? 0.0
+                               : p * (p - 1.0) * (p - 2.0) * kp * pow(ax, p - 3.0) * sg / (d * d * d) * qd[j];
+        }
+        c->opt_index = psi;
+    } else {
+        /* s[mask][k]: u . colP_k and its derivatives along (a = e_j, b = e_l, c = v) */
+        double s[8][N];
+        const double *u = c->opt_u;
+        for (i = 0; i < N; i++) s[0][i] = dot3(u, K.cp[i]);
+        for (j = 0; j < N; j++)
+            for (l = 0; l < N; l++) {
+                int mask, k;
+                for (mask = 1; mask < 8; mask++) {
+                    const double *sl[3];
+                    int ns = 0;
+                    if ((mask & 4) && !qd) continue;
+                    if (mask & 1) sl[ns++] = e[j];
+                    if (mask & 2) sl[ns++] = e[l];
+                    if (mask & 4) sl[ns++] = qd;
+                    for (k = 0; k < N; k++) {
+                        double x[3];
+                        dP(&K, k, sl, ns, x);
+                        s[mask][k] = dot3(u, x);
+                    }
+                }
+                if (l == 0) g[j] = compat_psi((const double (*)[N])s, 1);
+                gl[l][j] = compat_psi((const double (*)[N])s, 3);
+                if (qd) glv[l][j] = compat_psi((const double (*)[N])s, 7);
+            }
+        c->opt_index = 1.0 / dotn(s[0], s[0]);
+    }
+    *Z = dotn(Nn, g);
+    for (j = 0; j < N; j++) gv[j] = qd ? dotn(gl[j], qd) : 0.0;     /* H symmetric: row j of H . v */
+    for (l = 0; l < N; l++) {
+        Jc[l] = dotn(Nl[l], g) + dotn(Nn, gl[l]);
+        if (qd) Jcdot[l] = dotn(Nlv[l], g) + dotn(Nl[l], gv) + dotn(Nv, gl[l]) + dotn(Nn, glv[l]);
+    }
+    c->opt_z = *Z;
+    return 0;
+}
+
+/* The optimisation and joint-combination rows after nr collision rows (ca_rows, ca_vel_step):
+ * level 0 targets Zdot_r (optimisation -opt_kz Z, joint combination angle_k (angle - Z)); level 1
+ * -kv_ca (J_c qd - Zdot_r) - Jdot_c qd. Returns the new row count or -1. */
+static int task_rows(ca_sim *c, const frames *f, double t, const double *q, const double *qd, int level, int nr,
+                     double *J, double *w, double *target)
+{
+    c->opt_z = c->opt_index = c->angle_z = 0.0;
+    if (nr + (c->opt != CA_OPT_NONE) + (c->angle_task != 0) > CA_MAX_ROWS) {
+        snprintf(c->msg, sizeof c->msg, "more than %d active additional-task rows at t = %g s", CA_MAX_ROWS, t);
+        return -1;
+    }
+    if (c->opt != CA_OPT_NONE) {
+        double Z, Jd[N], *Jc = J + nr * N;
+        if (opt_row(c, f, q, level ? qd : NULL, &Z, Jc, Jd) != 0) return -1;
+        w[nr] = c->opt_w;
+        target[nr] = -c->opt_kz * Z;
+        if (level) target[nr] = -c->kv_ca * (dotn(Jc, qd) - target[nr]) - dotn(Jd, qd);
+        nr++;
+    }
+    if (c->angle_task) {
+        double *Jc = J + nr * N;
+        memcpy(Jc, c->angle_c, N * sizeof *Jc);
+        c->angle_z = dotn(Jc, q);
+        w[nr] = c->angle_w;
+        target[nr] = c->angle_k * (c->angle - c->angle_z);
+        if (level) target[nr] = -c->kv_ca * (dotn(Jc, qd) - target[nr]);
+        nr++;
+    }
+    return nr;
+}
+
 /* ------------------------------------------------------------------ the interface of ca.h */
 /* level 0: velocity targets (qd unused, may be NULL); level 1: acceleration targets (qd needed). */
 int ca_rows(ca_sim *c, double t, const double *q, const double *qd, int level, double *Jrows, double *w,
             double *target)
 {
     frames f;
+    int nr;
     if (level != 0 && (level != 1 || !qd)) {
         snprintf(c->msg, sizeof c->msg, "ca_rows: level must be 0, or 1 with qd");
         return -1;
     }
     place_frames(q, level ? qd : NULL, &f);
-    return collision_rows(c, &f, t, level, Jrows, w, target);
+    nr = collision_rows(c, &f, t, level, Jrows, w, target);
+    return nr < 0 ? -1 : task_rows(c, &f, t, q, qd, level, nr, Jrows, w, target);
 }
 
 int ca_point_kinematics(const ca_sim *c, const double *q, const double *qd, int body, const double *p_local,
@@ -646,6 +1003,7 @@ int ca_vel_step(ca_sim *c, double t, const double *q, const double *traj_row, do
     if (c->wv_mode == CA_WV_TIME_VARYING)
         c->wv_now = sv[5] > 0.0 && c->wv_c / sv[5] < c->wv_max ? c->wv_c / sv[5] : c->wv_max;
     nr = collision_rows(c, &f, t, 0, Jr, wr, zr);
+    if (nr >= 0) nr = task_rows(c, &f, t, q, NULL, 0, nr, Jr, wr, zr);
     if (nr < 0) return -1;
     for (i = 0; i < 3; i++) {
         double e[3];
@@ -725,6 +1083,9 @@ long ca_run(ca_sim *c, const double *q0, const double *traj, long nk, double dt,
         row[CL_cond] = c->cond;
         row[CL_sigma_min] = c->sigma_min;
         row[CL_wv] = c->wv_now;
+        row[CL_opt_z] = c->opt_z;
+        row[CL_opt_index] = c->opt_index;
+        row[CL_angle_z] = c->angle_z;
         memcpy(row + CL_q, q, sizeof q);
         memcpy(row + CL_qd, qd, sizeof qd);
         memcpy(row + CL_P, c->P, sizeof c->P);
