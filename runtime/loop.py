@@ -20,7 +20,7 @@ from . import trajectory
 from .config import RunConfig
 from .core import double_ptr, load_core, n_params
 from .frames import ConstraintFrame
-from .layout import log_columns
+from .layout import enum, log_columns
 
 
 @dataclass
@@ -42,8 +42,25 @@ class Result:
         return self.log["t"]
 
 
-MODE_CODES = {"original": 0, "modified": 1}     # rt_sim.mode (2: the joint PID of runtime.tracking)
+# rt_sim.mode (enum rt_mode; RT_JOINT_PID is runtime.tracking's)
+MODE_CODES = {"original": "RT_ORIGINAL", "modified": "RT_MODIFIED", "ldpd": "RT_LDPD"}
 FRICTION_COMPENSATION_DEAD_BAND = 0.01    # rad/s: sgn(qd) of the compensation (5.2.15) is linear below it
+
+
+def joint_task_table(segments: list, q0) -> np.ndarray:
+    """The LDPD joint task as rt.c's table (enum rt_jseg_layout): per segment {t0, t1, q} a rest-to-rest
+    quintic per joint from the previous segment's q (the first from q0)."""
+    n = len(q0)
+    js = enum("rt_jseg_layout", n)
+    table = np.zeros((len(segments), js["JS_WIDTH"]))
+    q = np.asarray(q0, float)
+    for row, sg in zip(table, segments):
+        row[js["JS_T0"]], row[js["JS_T1"]] = sg["t0"], sg["t1"]
+        for i in range(n):
+            c = js["JS_C"] + 6 * i
+            row[c:c + 6] = trajectory.quintic(q[i], 0.0, 0.0, sg["q"][i], 0.0, 0.0, sg["t1"] - sg["t0"])
+        q = sg["q"]
+    return table
 
 
 def make_cframe(robot, cfg: RunConfig) -> ConstraintFrame:
@@ -175,13 +192,19 @@ class Simulation:
         if ctrl["mode"] not in MODE_CODES or cfg.contact2 is not None or pc["payload"] is not None:
             raise RdmInputError("controller.mode", f"{ctrl['mode']} / contact2 / payload: not in this loop yet",
                                 cfg.source)
-        s.mode = MODE_CODES[ctrl["mode"]]
-        s.kp, s.kv = list(ctrl["kp"]), list(ctrl["kv"])
+        s.mode = enum("rt_mode")[MODE_CODES[ctrl["mode"]]]
+        if ctrl["mode"] != "ldpd":               # the ERC's [position, orientation] gains (LDPD's: per joint)
+            s.kp, s.kv = list(ctrl["kp"]), list(ctrl["kv"])
         s.lam = ctrl["lambda"]
         s.wp, s.wo, s.wv = list(ctrl["wp"]), list(ctrl["wo"]), list(ctrl["wv"])
         coul, _, visc = drives.friction_params(model)
         s.friccomp = int(ctrl["friction_compensation"])
         s.fc_coul, s.fc_visc, s.fc_vdead = list(coul), list(visc), FRICTION_COMPENSATION_DEAD_BAND
+        s.fc_scale = ctrl["friction_scale"]
+        if ctrl["mode"] == "ldpd":
+            self.jseg = joint_task_table(ctrl["joint_task"], cfg.q0)
+            s.njseg, s.jseg = len(self.jseg), double_ptr(ffi, self.jseg)
+            s.ld_kp, s.ld_kv = list(ctrl["kp"]), list(ctrl["kv"])
         jl = ctrl["jla"]
         s.jla = int(jl["enabled"])
         lo, hi = model.lower, model.upper

@@ -8,6 +8,7 @@
  *   AHIC + ERC    ahic_modified, ahic_original        (5.2.2-5.2.3, Table 5-2, Figures 5.1/5.22)
  *   RR + JLA + CA rr_solve (+ ca_jla_weight, ca_rows of ca.c), rt_chol_solve (5.2.4-5.2.7, 5.4.3, 2.4.4)
  *   joint PID     joint_pid, joint_reference              (Sec. 3.4, Appendix D; mode 2)
+ *   LDPD          ldpd, joint_task_reference          (5.4.2.2, Fig 5.16; mode 4)
  *   ID            inverse_dynamics                    (5.2.13-5.2.15)
  *   plant         rt_plant_accel, rk4_step, rt_contact_wrench, rt_actuate, rt_encode (5.4.1, Tables B-5/B-6)
  *   JR3 sensor    sensor_advance, sensor_read         (6.3.3, Table B-6)
@@ -441,7 +442,8 @@ static int rr_solve(const rt_sim *s, double t, const task_state *x, const double
 }
 
 /* ID, the linearising inner loop: tau = InvDyn(q, qd, qdd^t, F^) (5.2.13, 5.2.14), plus the friction
- * compensation f^(qd) = Fc sgn(qd) + Fv qd (5.2.15), sgn linear inside the dead band |qd| < fc_vdead. */
+ * compensation f^(qd) = fc_scale (Fc sgn(qd) + Fv qd) (5.2.15; fc_scale 1.3: the over-estimate of
+ * Fig 5.18), sgn linear inside the dead band |qd| < fc_vdead. */
 static void inverse_dynamics(const rt_sim *s, const double *qm, const double *qdm, const double *qdd,
                              const double *fb, double *tau)
 {
@@ -449,8 +451,41 @@ static void inverse_dynamics(const rt_sim *s, const double *qm, const double *qd
     RT_inverse_dynamics(qm, qdm, qdd, fb, tau);
     if (s->friccomp)
         for (i = 0; i < N; i++)
-            tau[i] += s->fc_coul[i] * (fabs(qdm[i]) > s->fc_vdead ? sgn(qdm[i]) : qdm[i] / s->fc_vdead)
-                      + s->fc_visc[i] * qdm[i];
+            tau[i] += s->fc_scale * (s->fc_coul[i] * (fabs(qdm[i]) > s->fc_vdead ? sgn(qdm[i]) : qdm[i] / s->fc_vdead)
+                                     + s->fc_visc[i] * qdm[i]);
+}
+
+/* The LDPD joint reference at t (mode 4): the segment of the joint task that started last (the first
+ * before its start), each joint's quintic clamped to [t0, t1], so the reference rests between segments. */
+static void joint_task_reference(const rt_sim *s, double t, double *q, double *qd, double *qdd)
+{
+    int k = 0, i;
+    const double *g;
+    double tau, T, moving = 1.0;
+    while (k < s->njseg - 1 && t >= s->jseg[(k + 1) * JS_WIDTH + JS_T0]) k++;
+    g = s->jseg + k * JS_WIDTH;
+    T = g[JS_T1] - g[JS_T0];
+    tau = t - g[JS_T0];
+    if (tau < 0.0) tau = 0.0;
+    if (tau >= T) {
+        tau = T;
+        moving = 0.0;
+    }
+    for (i = 0; i < N; i++) quintic_eval(g + JS_C + 6 * i, tau, moving, q + i, qd + i, qdd + i);
+}
+
+/* LDPD, the linearised-decoupled PD of Fig 5.16 (5.4.2.2, THESIS-SPEC E.2):
+ *   tau = M(q) [qdd_d + Kv (qd_d - qd) + Kp (q_d - q)] + C(q, qd) qd + G(q) + f^(qd),
+ * the model part by the inverse dynamics (RNEA: M a + C qd + G in one pass) at the measured state, no
+ * force term; f^ the friction compensation of inverse_dynamics. */
+static void ldpd(rt_sim *s, double t, const double *qm, const double *qdm, double *tau)
+{
+    double qdd_d[N], zero[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    int i;
+    joint_task_reference(s, t, s->c_qref, s->c_qd_d, qdd_d);
+    for (i = 0; i < N; i++)
+        s->c_qdd[i] = qdd_d[i] + s->ld_kv[i] * (s->c_qd_d[i] - qdm[i]) + s->ld_kp[i] * (s->c_qref[i] - qm[i]);
+    inverse_dynamics(s, qm, qdm, s->c_qdd, zero, tau);
 }
 
 /* The joint reference at t (mode 2): linear interpolation between the rows of the table (enum
@@ -491,7 +526,7 @@ static void joint_reference(const rt_sim *s, double t, double *q, double *qd)
  * provide damping", 3.4.4); anti-windup: I_i is clamped so that |Ki_i I_i| <= pid_imax_i. */
 static void joint_pid(rt_sim *s, double t, double dt, const double *qm, const double *qdm, double *tau)
 {
-    double qd_ref[N];
+    double *qd_ref = s->c_qd_d;
     int i;
     joint_reference(s, t, s->c_qref, qd_ref);
     for (i = 0; i < N; i++) {
@@ -509,7 +544,7 @@ static void joint_pid(rt_sim *s, double t, double dt, const double *qm, const do
 /* One control period. t: time [s]; dt: measured period since the previous call (E.2.1; <= 0 or
  * non-finite is treated as 0, i.e. the integrators hold); qm, qdm: measured joint angles and rates;
  * wt: measured wrench [f; n] exerted by the robot on the environment, tool axes {T}.
- * Modes 0/1: the AHIC; mode 2: the joint PID (its desired pose logged is that of q_ref).
+ * Modes 0/1: the AHIC; mode 2: the joint PID, mode 4: LDPD (their desired pose logged is that of q_ref).
  * Writes the torque command and returns 0, -1 if the RR matrix is not positive definite, or -2 if the
  * collision rows failed (rr_solve). */
 int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double *qdm, const double *wt, double *tau)
@@ -530,15 +565,18 @@ int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double 
         s->c_init = 1;
         dt = 0.0;
     }
-    if (s->mode == 2) {
+    if (s->mode == RT_JOINT_PID || s->mode == RT_LDPD) {
         double p[3], R[9], J[6 * N], a[6], zero[N] = {0}, tmp[3];
         int i;
-        joint_pid(s, t, dt, qm, qdm, tau);
+        if (s->mode == RT_JOINT_PID) {
+            joint_pid(s, t, dt, qm, qdm, tau);
+            memset(s->c_qdd, 0, sizeof s->c_qdd);
+        } else
+            ldpd(s, t, qm, qdm, tau);
         RT_pose_jacobian_jdot(s->c_qref, zero, p, R, J, a);
         for (i = 0; i < 3; i++) tmp[i] = p[i] - s->pC[i];
         mtv3(s->RC, tmp, s->c_Pd);
         mtm3(s->RC, R, s->c_Rd);
-        memset(s->c_qdd, 0, sizeof s->c_qdd);
         s->c_seg = 0;
     } else {
         tg_desired(s, t, &d);
@@ -551,6 +589,7 @@ int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double 
         inverse_dynamics(s, qm, qdm, qdd, x.fb, tau);
         memcpy(s->c_qdd, qdd, sizeof s->c_qdd);
         memcpy(s->c_qref, qm, sizeof s->c_qref);
+        memcpy(s->c_qd_d, qdm, sizeof s->c_qd_d);
         memcpy(s->c_Pd, d.tg + TG_P, sizeof s->c_Pd);
         memcpy(s->c_Rd, d.Rd, sizeof s->c_Rd);
         s->c_seg = (int)d.tg[TG_SEG];
@@ -959,8 +998,8 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
             row[LG_q_ref + i] = s->c_qref[i];
             row[LG_qd_r + i] = 0.0;
             row[LG_s + i] = 0.0;
-            row[LG_q_d + i] = qm[i];
-            row[LG_qd_d + i] = qdm[i];
+            row[LG_q_d + i] = s->c_qref[i];
+            row[LG_qd_d + i] = s->c_qd_d[i];
         }
         for (i = 0; i < RT_P; i++) row[LG_a_hat + i] = 0.0;
         for (i = 0; i < 3; i++) {

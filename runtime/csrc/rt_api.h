@@ -36,6 +36,13 @@ enum rt_tg_layout {
     TG_WIDTH = TG_KDD + 3
 };
 
+/* The controller modes (rt_sim.mode). */
+enum rt_mode { RT_ORIGINAL = 0, RT_MODIFIED = 1, RT_JOINT_PID = 2, RT_SLOTINE_LI = 3, RT_LDPD = 4 };
+
+/* One row of the LDPD joint task (mode RT_LDPD): a rest-to-rest segment over [t0, t1], the coefficients
+ * c0..c5 of each joint's fifth-order polynomial in tau = t - t0 (runtime.trajectory.quintic). */
+enum rt_jseg_layout { JS_T0 = 0, JS_T1 = 1, JS_C = 2, JS_WIDTH = 2 + 6 * RT_N };
+
 /* One row of the joint reference table of the joint PID mode (mode 2): time, then q_ref and qd_ref. */
 enum rt_jref_layout { JR_t = 0, JR_q = 1, JR_qd = 1 + RT_N, JR_WIDTH = 1 + 2 * RT_N };
 
@@ -62,11 +69,11 @@ enum rt_log_vectors {
     LG_eo = LG_Pt + 3,          /* orientation error vect(^C R_T R_d^T) */
     LG_F = LG_eo + 3,           /* true force robot -> environment in {C} */
     LG_Fm = LG_F + 3,           /* measured force in {C} */
-    LG_q_ref = LG_Fm + 3,       /* joint reference of the joint PID (mode 2; the measured angles otherwise) */
+    LG_q_ref = LG_Fm + 3,       /* joint reference of the joint PID / LDPD (modes 2, 4; the measured angles otherwise) */
     LG_qd_r = LG_q_ref + RT_N,  /* reference rate qd_r (slotine-li, 2.3.19; 0 otherwise) */
     LG_s = LG_qd_r + RT_N,      /* s = qd_m - qd_r (slotine-li, 4.3.13; 0 otherwise) */
-    LG_q_d = LG_s + RT_N,       /* joint reference q_d (LDPD; the measured angles otherwise) */
-    LG_qd_d = LG_q_d + RT_N,    /* its rate qd_d (LDPD; the measured rates otherwise) */
+    LG_q_d = LG_s + RT_N,       /* joint reference q_d (LDPD, joint PID; the measured angles otherwise) */
+    LG_qd_d = LG_q_d + RT_N,    /* its rate qd_d (LDPD, joint PID; the measured rates otherwise) */
     LG_F2 = LG_qd_d + RT_N,     /* true force of the second contact point on its surface, base axes */
     LG_a_hat = LG_F2 + 3,       /* parameter estimates a^ (slotine-li; 0 otherwise), RT_P base parameters */
     LG_WIDTH = LG_a_hat + RT_P
@@ -89,13 +96,14 @@ typedef struct rt_sim {
     double RC[9];
     double pC[3];
     /* ---- controller ---- */
-    int mode;                   /* 0: original AHIC (Figure 5.1); 1: modified (Figure 5.22); 2: joint PID */
+    int mode;                   /* enum rt_mode: 0 original AHIC (Figure 5.1), 1 modified (Figure 5.22), 2 joint
+                                   PID, 3 Slotine-Li AHIC (4.3.3-4.3.4), 4 LDPD (5.4.2.2) */
     double kp[6], kv[6];        /* error reference controller gains, [position, orientation] */
     double lam;                 /* velocity damping of the RR (5.4.2/5.4.3) */
     double wp[3], wo[3];        /* RR task weights Wp, Wo (diagonals) */
     double wv[RT_N];            /* RR singularity-robustness weight Wv (diagonal) */
-    int friccomp;               /* friction compensation tau2 (5.2.15) */
-    double fc_coul[RT_N], fc_visc[RT_N], fc_vdead;
+    int friccomp;               /* friction compensation tau2 (5.2.15), f^ = fc_scale (Fc sgn + Fv qd) */
+    double fc_coul[RT_N], fc_visc[RT_N], fc_vdead, fc_scale;
     int jla;                    /* joint-limit avoidance (2.4.1.3, 5.2.5) */
     double jl_lo[RT_N], jl_hi[RT_N], jl_buf, jl_w0, jl_kp, jl_kv;
     struct ca_sim *ca;          /* collision-avoidance rows in the RR (ca_rows, level 1), NULL: none */
@@ -107,11 +115,15 @@ typedef struct rt_sim {
     double pid_kp[RT_N], pid_ki[RT_N], pid_kd[RT_N], pid_imax[RT_N];
     int pid_vref;
     double pid_int[RT_N];       /* controller state: the integral I of the joint error [rad s] */
+    /* LDPD (mode 4, 5.4.2.2): njseg rows of JS_WIDTH doubles (enum rt_jseg_layout), gains Kp, Kv */
+    int njseg;
+    const double *jseg;
+    double ld_kp[RT_N], ld_kv[RT_N];
     /* controller state: target trajectory X^t (modified AHIC, Table 5-2) */
     int c_init;
     double Pt[3], Vt[3], At[3], Rt[9], Wt[3], Wdt[3];
     /* controller outputs of the last step */
-    double c_tau[RT_N], c_qdd[RT_N], c_qref[RT_N];
+    double c_tau[RT_N], c_qdd[RT_N], c_qref[RT_N], c_qd_d[RT_N];
     double c_P[3], c_Pd[3], c_Rd[9], c_F[6];
     int c_seg;
     long c_steps, c_dt_clamped;
