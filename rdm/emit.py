@@ -193,6 +193,13 @@ def _arguments(direction: str, args: list) -> list:
     return [c_comment(f"{direction:<3s} {c_identifier(n, direction + 'puts', mixed_case=True):<7s} [{s}] {d}") for n, s, d in args]
 
 
+def _theta_lines(theta) -> list:
+    """The header's lines of the base inertial parameters: index, name, value for the description."""
+    if theta is None:
+        return []
+    return [c_comment(f"theta[{k}] {name} = {v:.17g}") for k, (name, v) in enumerate(zip(theta.names, theta.values))]
+
+
 def render(robot: str, functions: list, specs: dict, meta: dict) -> tuple[str, str]:
     """Return (header, source) text for a list of optimised IR functions. `meta["source"]` is the
     description's path: only its base name reaches the C, so the output does not depend on where
@@ -216,6 +223,6 @@ def render(robot: str, functions: list, specs: dict, meta: dict) -> tuple[str, s
            "source": c_comment(PurePath(meta["source"]).name), "description": c_comment(meta["description"]),
            "convention": c_identifier(meta["convention"], "convention"), "robot": robot,
            "guard": c_code(f"RDM_{robot.upper()}_H"), "dof_macro": c_code(f"{robot.upper()}_DOF"),
-           "functions": fs, "sincos_sizes": sorted(sizes)}
+           "functions": fs, "sincos_sizes": sorted(sizes), "theta": _theta_lines(meta.get("base_parameters"))}
     return (TEMPLATES.get_template("header.h.j2").render(**ctx),
             TEMPLATES.get_template("source.c.j2").render(**ctx))

@@ -25,6 +25,7 @@ from pathlib import Path
 from . import __version__, build, emit, opcount
 from .derive.chain import DEFAULT_LEVEL, LEVELS, chain
 from .derive.functions import BY_NAME, SPECS, derive
+from .derive.regressor import base_parameters
 from .checks import singular_reasons
 from .errors import RdmInputError
 from .escape import c_identifier
@@ -141,6 +142,7 @@ def _generate(model, backend, out, quiet, source, functions, level, estimate) ->
             refused["forward_dynamics"] = f"M(q) is singular ({reasons})"
             specs = [s for s in specs if s.name != "forward_dynamics"]
     ch = chain(model, level)
+    theta = base_parameters(ch) if any(s.per_parameter for s in specs) else None
     key = final.name.rsplit("-", 1)[1]
     with build.assembling(final, model.name, REQUIRED) as tmp:
         prog = Progress(len(specs) + 2, quiet)
@@ -155,7 +157,7 @@ def _generate(model, backend, out, quiet, source, functions, level, estimate) ->
             prog.step(f"derive {spec.name}")
         meta = {"version": __version__, "backend": backend, "digest": model.digest, "source": source,
                 "description": model.description or model.name, "convention": model.convention,
-                "dof": model.dof, "level": level}
+                "dof": model.dof, "level": level, "base_parameters": theta}
         try:
             header, src = emit.render(model.name, fns, BY_NAME, meta)
         except RdmInputError as e:
@@ -180,12 +182,15 @@ def _generate(model, backend, out, quiet, source, functions, level, estimate) ->
                     "symbol": fn.name,
                     "inputs": [[n, s] for n, s, _ in fn.inputs],
                     "outputs": [[n, s] for n, s, _ in fn.outputs],
-                    "shapes": port_shapes(spec, model.dof),
+                    "shapes": port_shapes(spec, model.dof, len(theta.names) if theta else None),
                     "ops": opcount.count(fn),
                     "derive_seconds": round(gen_time[spec.name], 4),
                 } for spec, fn in zip(specs, fns)},
             "refused": refused,
         }
+        if theta:
+            manifest["base_parameters"] = {"names": list(theta.names), "values": [float(x) for x in theta.values],
+                                           "regrouping": theta.regrouping(model.dof)}
         build.write_manifest(tmp, manifest, [f"{model.name}.h", f"{model.name}.c", so.name])
     _publish(out, model.name, final)
     prune_builds(out / ".builds", model.name, keep=final)
@@ -194,10 +199,10 @@ def _generate(model, backend, out, quiet, source, functions, level, estimate) ->
     return final
 
 
-def port_shapes(spec, n: int) -> dict:
+def port_shapes(spec, n: int, p: int | None = None) -> dict:
     """{argument: its array shape} of a function, inputs then outputs (the manifest's "shapes"; the
-    flat C arrays are row-major)."""
-    return {p.name: list(p.shape) for p in spec.inputs(n) + spec.outputs(n)}
+    flat C arrays are row-major); p the number of base inertial parameters (the regressor's columns)."""
+    return {port.name: list(port.shape) for port in spec.inputs(n) + spec.out_ports(n, p)}
 
 
 def _warn_refused(robot: str, manifest: dict):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 from importlib.resources import files
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -68,11 +69,11 @@ def _text_signature(inputs) -> str:
     return f"({', '.join(args)}, *, out=None)"
 
 
-def _doc(spec, n: int) -> str:
+def _doc(spec, n: int, p: int | None = None) -> str:
     """The method's docstring: the spec's doc and thesis reference, each argument's shape and meaning."""
     ins = [(p.name, str(p.shape), p.doc + ("; None = zero" if p.name in OPTIONAL_ZERO else ""))
            for p in spec.inputs(n)]
-    outs = [(p.name, str(p.shape), p.doc) for p in spec.outputs(n)]
+    outs = [(port.name, str(port.shape), port.doc) for port in spec.out_ports(n, p)]
     w0, w1 = (max(len(row[c]) for row in ins + outs) for c in (0, 1))
     ins, outs = ([f"  {nm:<{w0}}  {shape:<{w1}}  {doc}" for nm, shape, doc in rows] for rows in (ins, outs))
     if len(outs) == 1:
@@ -82,6 +83,16 @@ def _doc(spec, n: int) -> str:
         out = "a tuple of preallocated C-contiguous float64 arrays of these shapes"
     return "\n".join([spec.doc, f"Thesis: {spec.thesis}.", "", "Arguments (ints or floats):", *ins, "",
                       returns, *outs, "", f"out= takes {out} to fill and return instead."])
+
+
+class BaseParameters(NamedTuple):
+    """The base inertial parameters theta of the regressor (Y theta = M qdd_r + C qd_r + G): names,
+    values for the description's data, and regrouping {name: [[coefficient, physical parameter], ...]}
+    (Khalil's XX..ZZ, MX, MY, MZ, M of link j about its joint frame origin, joint axes, and Ia the rotor
+    armature)."""
+    names: tuple
+    values: np.ndarray
+    regrouping: dict
 
 
 class RefusedFunction:
@@ -113,6 +124,9 @@ class Robot:
         self.dof = self.n = model.dof
         self.name = model.name
         self.backend = self.manifest["backend"]
+        theta = self.manifest.get("base_parameters")
+        self.base_parameters = BaseParameters(tuple(theta["names"]), np.array(theta["values"], float),
+                                              theta["regrouping"]) if theta else None
         Kernel = build.fastcall_module(self.directory.parent.parent).Kernel
         for fname, info in self.manifest["functions"].items():
             setattr(self, fname, self._wrap(fname, info, Kernel))
@@ -125,13 +139,14 @@ class Robot:
         spec = BY_NAME.get(fname)
         if spec is None:
             raise RdmInputError("manifest", f"unknown function {fname!r}", str(self.directory))
-        ins, outs = spec.inputs(self.n), spec.outputs(self.n)
+        p = len(self.base_parameters.names) if self.base_parameters else None
+        ins, outs = spec.inputs(self.n), spec.out_ports(self.n, p)
         for key, ports in (("inputs", ins), ("outputs", outs)):
             expected = [[p.name, p.size] for p in ports]
             if [list(a) for a in info[key]] != expected:
                 raise RdmInputError("manifest", f"{fname} {key}: {info[key]}, the generator's are {expected}",
                                     str(self.directory))
-        shapes = gen.port_shapes(spec, self.n)
+        shapes = gen.port_shapes(spec, self.n, p)
         if info.get("shapes") != shapes:
             raise RdmInputError("manifest", f"{fname} shapes: {info.get('shapes')}, the generator's are {shapes}",
                                 str(self.directory))
@@ -139,7 +154,7 @@ class Robot:
         defaults = tuple(np.zeros(p.size) if p.name in OPTIONAL_ZERO else None for p in ins)
         return Kernel(addr, fname, f"{self.name}.{fname}", tuple(p.name for p in ins + outs),
                       tuple(p.size for p in ins), tuple(p.shape for p in outs), defaults,
-                      RdmInputError, _doc(spec, self.n), _text_signature(ins))
+                      RdmInputError, _doc(spec, self.n, p), _text_signature(ins))
 
     def body_index(self, body) -> int:
         """0 for the base, i for link i (1..n), n+1 for the tool: an index or a body name of the

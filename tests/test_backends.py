@@ -49,7 +49,7 @@ def _call(robot, fname, args):
 
 def _numeric(model, fname, args):
     res = derive(BY_NAME[fname], chain(model), NumericBackend([list(a) for a in args]))
-    return [np.asarray(res[p.name], float) for p in BY_NAME[fname].outputs(model.dof)]
+    return [np.asarray(v, float) for v in res.values()]
 
 
 def _relmax(a, b):
@@ -209,13 +209,12 @@ def test_fused_build_agrees(robot_name, tmp_path):
     lib = ctypes.CDLL(str(so))
     model = robot.model
     for fname in FUNCTIONS:
-        spec = BY_NAME[fname]
         fn = getattr(lib, f"{model.name}_{fname}")
         cases = _cases(model, fname, 3)
         if fname == "forward_kinematics":
             cases += [[np.full(model.dof, x)] for x in (1e5 + 0.3, -np.pi / 2, 3 * np.pi / 4, 999999.9, 2e6)]
         for args in cases:
-            outs = [np.empty(p.size) for p in spec.outputs(model.dof)]
+            outs = [np.empty(size) for _, size in robot.manifest["functions"][fname]["outputs"]]
             arrays = [np.ascontiguousarray(a, float) for a in args] + outs        # alive across the call
             fn(*[a.ctypes.data_as(ctypes.c_void_p) for a in arrays])
             for k, (x, y) in enumerate(zip(outs, _call(robot, fname, args))):

@@ -89,12 +89,13 @@ def test_methods_return_the_spec_shapes(name):
         ref = derive(spec, chain(robot.model), NumericBackend(ins))
         outs = _call(robot, spec.name, ins)
         info = robot.manifest["functions"][spec.name]
-        assert info["outputs"] == [[p.name, p.size] for p in spec.outputs(n)]
+        outputs = spec.out_ports(n, len(robot.base_parameters.names))
+        assert info["outputs"] == [[p.name, p.size] for p in outputs]
         assert info["inputs"] == [[p.name, p.size] for p in spec.inputs(n)]
-        assert list(info["shapes"]) == [p.name for p in spec.inputs(n) + spec.outputs(n)]
+        assert list(info["shapes"]) == [p.name for p in spec.inputs(n) + outputs]
         for (arg, size), x in zip(info["inputs"] + info["outputs"], ins + list(outs), strict=True):
             assert int(np.prod(info["shapes"][arg])) == size == x.size, (name, spec.name, arg)
-        for p, got in zip(spec.outputs(n), outs, strict=True):
+        for p, got in zip(outputs, outs, strict=True):
             assert got.shape == p.shape == tuple(info["shapes"][p.name]), (name, spec.name, p.name)
             np.testing.assert_allclose(got, np.reshape(ref[p.name], p.shape), rtol=1e-12, atol=1e-12)
 

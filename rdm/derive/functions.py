@@ -13,6 +13,7 @@ from .dynamics import cholesky_solve, gravity, mass_matrix, rnea
 from .kinematics import JointTrig, frames, jacobian_columns, link_frames, link_motion
 from .levels import steps
 from .orientation import angle_axis_rates
+from .regressor import base_parameters, regressor
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,10 @@ class Spec:
     outputs: Callable           # n -> [Port]
     derive: Callable            # (chain, B, *input_lists) -> [flat output lists, one per output Port]
     doc: str
+    per_parameter: bool = False  # outputs take (n, p): p the number of base inertial parameters
+
+    def out_ports(self, n: int, p: int | None = None) -> list:
+        return self.outputs(n, p) if self.per_parameter else self.outputs(n)
 
 
 def _vec(name, size, doc):
@@ -149,6 +154,10 @@ def d_fwddyn(ch, B, q, qd, tau, w):
     return [cholesky_solve(B, M, rhs)]
 
 
+def d_regressor(ch, B, q, qd, qd_r, qdd_r):
+    return [_flat(regressor(ch, B, q, qd, qd_r, qdd_r))]
+
+
 def d_aa(ch, B, K, Kd, Kdd):
     w, wd = angle_axis_rates(B, K, Kd, Kdd)
     return [w, wd]
@@ -225,6 +234,12 @@ SPECS = [
                                                                 _wrench()],
          lambda n: [_vec("qdd", n, "joint accelerations")], d_fwddyn,
          "qdd = M^-1 (tau - C qd - G - J^T F), LDL^T solve of the generated M."),
+    Spec("regressor", "Slotine-Li regressor, 4.3.4", lambda n: [_q(n), _qd(n), _vec("qd_r", n, "reference joint velocities"),
+                                                            _vec("qdd_r", n, "reference joint accelerations")],
+         lambda n, p: [Port("Y", (n, p), "n x p regressor over the base inertial parameters theta, row-major")],
+         d_regressor, "Slotine-Li regressor: Y theta = M(q) qdd_r + C(q, qd) qd_r + G(q), C the Christoffel matrix, "
+         "M with the rotor armature, over the base inertial parameters theta (manifest base_parameters).",
+         per_parameter=True),
     Spec("angle_axis_rates", "ddAA2alpha, Appendix C (C.3-C.22)",
          lambda n: [_vec("K", 3, "angle-axis vector k theta"), _vec("Kd", 3, "its first derivative"),
                     _vec("Kdd", 3, "its second derivative")],
@@ -245,7 +260,7 @@ def derive(spec: Spec, ch: Chain, B):
     syms = [B.inputs(p.name, p.size) for p in ins]
     with B.context():
         outs = spec.derive(ch, B, *syms)
-    ports = spec.outputs(ch.n)
+    ports = spec.out_ports(ch.n, len(base_parameters(ch).names) if spec.per_parameter else None)
     for p, v in zip(ports, outs, strict=True):
         if len(v) != p.size:
             raise ValueError(f"{spec.name}: {p.name} derived as {len(v)} values, shape {p.shape}")
