@@ -4,8 +4,8 @@
 # Chapter 4 gives no limits except q3,min = -80 deg for JLA in S4-1, and its S4-1 run without JLA
 # takes q3 below -100 deg (THESIS-SPEC C.6), past the Chapter 2 limit of -75 deg, so the Chapter 2
 # limits cannot be the plant's hard limits here. Chosen: q3 in [-120, 120] deg (hard limits of the
-# simulated plant; the scenarios' JLA margin of 40 deg puts q3's JLA limit at -80 deg), q1 and q2
-# unlimited (nothing in Chapter 4 limits them).
+# simulated plant; the scenarios' JLA margin of 40 deg puts q3's JLA limit at -80 deg), q1 and q2 in
+# [-180, 180] deg (nothing in Chapter 4 limits them; finite, as the collision rows' checks need).
 name: planar3_ch4
 description: 3R planar arm of thesis Section 4.3.2.3 (Chapter 4 limits; vertical plane; inertial data chosen, not from the thesis)
 source: "Thesis Section 2.4.1.5 (lengths, limits); inertial data: uniform aluminium bars, our choice"
@@ -23,12 +23,14 @@ links:
   - name: link1
     joint: revolute
     dh: {alpha: 0, a: 0, d: 0, theta: 0}
+    limits: {lower: -180, upper: 180}
     mass: 5.0625
     com: [0.375, 0, 0]
     inertia: {xx: 0.002109375, yy: 0.238359375, zz: 0.238359375, xy: 0, yz: 0, zx: 0}
   - name: link2
     joint: revolute
     dh: {alpha: 0, a: 0.75, d: 0, theta: 0}
+    limits: {lower: -180, upper: 180}
     mass: 5.0625
     com: [0.375, 0, 0]
     inertia: {xx: 0.002109375, yy: 0.238359375, zz: 0.238359375, xy: 0, yz: 0, zx: 0}
