@@ -442,6 +442,26 @@ class ConfigurationControl:
             self._fault("ca_vel_step")
         return qdot
 
+    def point_kinematics(self, q, qd, body: int, p_local):
+        """(p, v, J (3, n), Jdot qd) of the material point p_local (body axes) of body (0 base, 1..n
+        links, n + 1 tool), base axes (C, ca_point_kinematics)."""
+        q, qd, pl = self._vec(q, self.n, "q"), self._vec(qd, self.n, "qd"), self._vec(p_local, 3, "p_local")
+        p, v, a, J = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros((3, self.n))
+        if self.lib.ca_point_kinematics(self.c, self._ptr(q), self._ptr(qd), body, self._ptr(pl), self._ptr(p),
+                                        self._ptr(v), self._ptr(J), self._ptr(a)) != 0:
+            raise RdmInputError("body", f"must be 0 .. {self.n + 1}, got {body}")
+        return p, v, J, a
+
+    def reference(self, t: float, q, qd, xr, ar):
+        """(qd_r, qdd_r) of the self-motion-stabilised AHIC's reference (C.4; C, ca_reference): xr =
+        [Xdot^r; omega^r], ar = [Xddot^r; omegadot^r] (base axes)."""
+        q, qd, xr, ar = (self._vec(x, k, name) for x, k, name in
+                         ((q, self.n, "q"), (qd, self.n, "qd"), (xr, 6, "xr"), (ar, 6, "ar")))
+        qd_r, qdd_r = np.zeros(self.n), np.zeros(self.n)
+        if self.lib.ca_reference(self.c, t, *(self._ptr(x) for x in (q, qd, xr, ar, qd_r, qdd_r))) != 0:
+            self._fault("ca_reference")
+        return qd_r, qdd_r
+
     def run(self, q0, traj) -> Run:
         """The kinematic simulation (ca_run): q_{k+1} = q_k + dt qdot_k, one step per trajectory row."""
         q0 = self._vec(q0, self.n, "q0")

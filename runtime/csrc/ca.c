@@ -971,12 +971,129 @@ int ca_point_kinematics(const ca_sim *c, const double *q, const double *qd, int 
     return 0;
 }
 
+/* d/dt of the JLA weight (2.4.4) of joint i at q moving at qd: w0/4 (1 + cos(pi d / buf)) with d the
+ * distance to the nearer limit (d' = -qd above the upper buffer edge, +qd below the lower), 0 outside
+ * the buffers and past the limit (w0/2 there). */
+static double jla_weight_rate(double lo, double hi, double buf, double w0, double q, double qd)
+{
+    double d, dd;
+    if (q > hi - buf) d = hi - q, dd = -qd;
+    else if (q < lo + buf) d = q - lo, dd = qd;
+    else return 0.0;
+    return d < 0.0 ? 0.0 : -0.25 * w0 * sin(CA_PI * d / buf) * CA_PI / buf * dd;
+}
+
+/* Step of the central difference in time of the collision rows in ca_reference [s]: along (qd, 1) the
+ * rows' J_c, W_c and Zdot_r are smooth between activation events; the truncation error is
+ * O(CA_REF_H^2) of their third derivatives, the rounding O(1e-16 / CA_REF_H) (~1e-10 relative for
+ * closed-form pairs; a GJK rim contact's tolerance divided by CA_REF_H for flat cylinders). */
+#define CA_REF_H 1e-6
+
 int ca_reference(ca_sim *c, double t, const double *q, const double *qd, const double *xr, const double *ar,
                  double *qd_r, double *qdd_r)
 {
-    (void)t, (void)q, (void)qd, (void)xr, (void)ar, (void)qd_r, (void)qdd_r;
-    snprintf(c->msg, sizeof c->msg, "ca_reference: not implemented yet (session 5, helper B in progress)");
-    return -1;
+    frames f, fp, fm;
+    kin K;
+    double J[6 * N], Jd[6 * N], we[6], A[N * N], A2[N * N], qp[N], qm[N];
+    double Jr[CA_MAX_ROWS * N], wr[CA_MAX_ROWS], zr[CA_MAX_ROWS];
+    double Jp[CA_MAX_ROWS * N], wp[CA_MAX_ROWS], zp[CA_MAX_ROWS], Jm[CA_MAX_ROWS * N], wm[CA_MAX_ROWS],
+        zm[CA_MAX_ROWS];
+    double Jrd[CA_MAX_ROWS * N], wrd[CA_MAX_ROWS], zrd[CA_MAX_ROWS];   /* time derivatives */
+    int i, j, k, r, nr, ncol, np, nm;
+    if (c->wv_mode != CA_WV_FIXED) {
+        snprintf(c->msg, sizeof c->msg, "ca_reference needs a fixed W_v (wv_mode fixed)");
+        return -1;
+    }
+    for (i = 0; i < N; i++) qp[i] = q[i] + CA_REF_H * qd[i], qm[i] = q[i] - CA_REF_H * qd[i];
+    place_frames(qp, NULL, &fp);
+    place_frames(qm, NULL, &fm);
+    np = collision_rows(c, &fp, t + CA_REF_H, 0, Jp, wp, zp);
+    nm = collision_rows(c, &fm, t - CA_REF_H, 0, Jm, wm, zm);
+    place_frames(q, qd, &f);
+    ncol = collision_rows(c, &f, t, 0, Jr, wr, zr);       /* last: the records are those at (t, q) */
+    if (np < 0 || nm < 0 || ncol < 0) return -1;
+    for (r = 0; r < ncol; r++) {                            /* an activation event inside +-h: no rate */
+        int same = np == ncol && nm == ncol;
+        for (k = 0; k < N; k++)
+            Jrd[r * N + k] = same ? (Jp[r * N + k] - Jm[r * N + k]) / (2.0 * CA_REF_H) : 0.0;
+        wrd[r] = same ? (wp[r] - wm[r]) / (2.0 * CA_REF_H) : 0.0;
+        zrd[r] = same ? (zp[r] - zm[r]) / (2.0 * CA_REF_H) : 0.0;
+    }
+    nr = task_rows(c, &f, t, q, NULL, 0, ncol, Jr, wr, zr);
+    if (nr < 0) return -1;
+    if (c->opt != CA_OPT_NONE) {                            /* row ncol: J_c, Jdot_c analytic */
+        double Z;
+        if (opt_row(c, &f, q, qd, &Z, Jr + ncol * N, Jrd + ncol * N) != 0) return -1;
+        wrd[ncol] = 0.0;
+        zrd[ncol] = -c->opt_kz * dotn(Jr + ncol * N, qd);
+    }
+    if (c->angle_task) {
+        r = nr - 1;
+        for (k = 0; k < N; k++) Jrd[r * N + k] = 0.0;
+        wrd[r] = 0.0;
+        zrd[r] = -c->angle_k * dotn(c->angle_c, qd);
+    }
+    /* J_e, Jdot_e = sum_l qd_l dJ_e/dq_l (the columns' derivatives along qd) */
+    main_jacobian(c, &f, J);
+    make_kin(c, &f, &K);
+    for (k = 0; k < N; k++) {
+        const double *sl[1] = {qd};
+        double x[3], y[3] = {0.0, 0.0, 0.0};
+        dP(&K, k, sl, 1, x);
+        if (K.rev[k]) dz(&K, k, sl, 1, y);
+        for (i = 0; i < 3; i++) Jd[i * N + k] = x[i], Jd[(3 + i) * N + k] = y[i];
+    }
+    for (i = 0; i < 3; i++) we[i] = c->wp[i], we[3 + i] = c->wo[i];
+    /* A_v and qd_r (2.3.19) */
+    for (i = 0; i < N; i++) {
+        qd_r[i] = 0.0;
+        for (j = 0; j < N; j++) A[i * N + j] = i == j ? c->wv : 0.0;
+    }
+    for (k = 0; k < 6; k++)
+        for (i = 0; i < N; i++) {
+            double wji = we[k] * J[k * N + i];
+            qd_r[i] += wji * xr[k];
+            for (j = 0; j < N; j++) A[i * N + j] += wji * J[k * N + j];
+        }
+    for (r = 0; r < nr; r++)
+        for (i = 0; i < N; i++) {
+            double wji = wr[r] * Jr[r * N + i];
+            qd_r[i] += wji * zr[r];
+            for (j = 0; j < N; j++) A[i * N + j] += wji * Jr[r * N + j];
+        }
+    for (i = 0; c->jla && i < N; i++) {
+        double ql, wj = ca_jla_weight(c->jl_lo[i], c->jl_hi[i], c->jl_buf, c->jl_w0, q[i], &ql);
+        A[i * N + i] += wj;
+        qd_r[i] += wj * c->jl_kc * (ql - q[i]);
+    }
+    memcpy(A2, A, sizeof A);
+    if (rt_chol_solve(A, N, qd_r) != 0) {
+        snprintf(c->msg, sizeof c->msg, "ca_reference: A_v is not positive definite at t = %g s", t);
+        return -1;
+    }
+    /* qdd_r (4.3.4 "A + B", with the Jdot^T and Wdot terms) */
+    for (i = 0; i < N; i++) qdd_r[i] = 0.0;
+    for (k = 0; k < 6; k++) {
+        double ek = xr[k], ak = ar[k];                      /* xr - J_e qd_r, ar - Jdot_e qd_r */
+        for (j = 0; j < N; j++) ek -= J[k * N + j] * qd_r[j], ak -= Jd[k * N + j] * qd_r[j];
+        for (i = 0; i < N; i++) qdd_r[i] += we[k] * (J[k * N + i] * ak + Jd[k * N + i] * ek);
+    }
+    for (r = 0; r < nr; r++) {
+        const double *Jc = Jr + r * N, *Jcd = Jrd + r * N;
+        double e = zr[r] - dotn(Jc, qd_r), a = zrd[r] - dotn(Jcd, qd_r);
+        for (i = 0; i < N; i++) qdd_r[i] += wr[r] * (Jc[i] * a + Jcd[i] * e) + wrd[r] * Jc[i] * e;
+    }
+    for (i = 0; c->jla && i < N; i++) {                     /* J_c = e_i: Zddot_r = -kc qd_i, Jdot_c = 0 */
+        double ql, wj = ca_jla_weight(c->jl_lo[i], c->jl_hi[i], c->jl_buf, c->jl_w0, q[i], &ql);
+        double wd = jla_weight_rate(c->jl_lo[i], c->jl_hi[i], c->jl_buf, c->jl_w0, q[i], qd[i]);
+        double e = c->jl_kc * (ql - q[i]) - qd_r[i];
+        qdd_r[i] += wj * (-c->jl_kc * qd[i]) + wd * e;
+    }
+    if (rt_chol_solve(A2, N, qdd_r) != 0) {
+        snprintf(c->msg, sizeof c->msg, "ca_reference: A_v is not positive definite at t = %g s", t);
+        return -1;
+    }
+    return 0;
 }
 
 /* One velocity-level configuration-control step (3.3.7-3.3.11):
