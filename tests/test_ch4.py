@@ -1,0 +1,80 @@
+"""The Chapter 4 planar experiments (THESIS-SPEC C.6, issue 10): each scenario run by `rdm simulate`'s
+runner, its acceptance figure asserted on the measured run (summary.json and the log)."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from runtime.scenarios import run_scenario
+
+DEG = np.pi / 180
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """name -> (summary, {variant: log}) of a scenario, run once into a temporary folder."""
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            out = tmp_path_factory.mktemp(name)
+            summary = run_scenario(name, out=out, quiet=True)
+            assert json.loads((out / "summary.json").read_text())["runs"].keys() == summary["runs"].keys()
+            assert (out / f"{name}.png").is_file() and (out / f"{name}_measures.png").is_file()
+            logs = {v: dict(np.load(out / f"log_{v}.npz")) for v in summary["runs"]}
+            cache[name] = summary, logs
+        return cache[name]
+    return get
+
+
+def _main_task_held(entry, force_n=1.0, position_m=1e-3):
+    """After each segment's first 0.5 s the force error stays below force_n and the position error
+    below position_m (both variants of S4-1..S4-3: the main task is kept)."""
+    for seg in entry["segment_errors"]:
+        assert seg["max_force_error_n"] < force_n, seg
+        assert seg["max_position_error_m"] < position_m, seg
+
+
+def test_jla_s4_1(runs):
+    """S4-1: without JLA q3 goes below -100 deg; with JLA (limit -80 deg) it stays at or above -80 deg
+    (within 0.01 deg: the JLA row is a weighted least-squares task, not a hard constraint); the force
+    (-100 N) and the position are tracked in both."""
+    summary, _ = runs("ch4-jla")
+    off, on = summary["runs"]["jla_off"], summary["runs"]["jla_on"]
+    assert off["q_min_deg"][2] < -100.0
+    assert on["q_min_deg"][2] >= -80.01
+    for entry in (off, on):
+        assert entry["fault"] is None
+        _main_task_held(entry)
+
+
+def test_soca_s4_2(runs):
+    """S4-2: without the collision rows the arm runs into the disc (gap < 0); with them the gap stays
+    positive and the main task is kept."""
+    summary, logs = runs("ch4-soca")
+    off, on = summary["runs"]["soca_off"], summary["runs"]["soca_on"]
+    assert off["min_distance_m"] < -0.02 and off["collision_steps"] > 0
+    assert on["min_distance_m"] > 0.0 and on["collision_steps"] == 0
+    assert np.min(logs["soca_on"]["gap_min"]) == pytest.approx(on["min_distance_m"])
+    for entry in (off, on):
+        _main_task_held(entry)
+
+
+def test_moca_s4_3(runs):
+    """S4-3: the tip held at X_c with -100 N; the arm stands still (|qd| < 1e-3 rad/s) from 0.5 s until
+    the disc comes within the rows' range (gap < SOI - radius = 0.12 m), then evades: collision without
+    the rows, none with them, force and position kept."""
+    summary, logs = runs("ch4-moca")
+    off, on = summary["runs"]["moca_off"], summary["runs"]["moca_on"]
+    assert off["min_distance_m"] < -0.02 and on["min_distance_m"] > 0.0
+    L = logs["moca_on"]
+    t, qd, gap = L["t"], np.linalg.norm(L["qd"], axis=1), L["gap_min"]
+    active = t[np.nonzero(gap < 0.12)[0][0]]
+    assert 1.0 < active < 4.0
+    still = (t > 0.5) & (t < active)
+    assert np.max(qd[still]) < 1e-3
+    assert np.max(qd[t > active]) > 0.1             # the evasive self-motion
+    for entry in (off, on):
+        _main_task_held(entry)
