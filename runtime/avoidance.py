@@ -584,6 +584,55 @@ class ConfigurationControl:
             return 0.0, qi
         return (s.jla_w0 / 2 if d < 0 else s.jla_w0 / 4 * (1 + math.cos(math.pi * d / tau))), qm
 
+    def reference_null_vector(self, q) -> np.ndarray:
+        """N_e: the unit null vector of the main task's active rows (those of [J_P; J_O] with wp, wo > 0)
+        from numpy's SVD, signed so that det [J_active; N_e^T] > 0 (ca.c's convention)."""
+        s = self.settings
+        Jm = self.robot.pose_jacobian_jdot(np.asarray(q, float), np.zeros(self.n))[2]
+        Ja = Jm[[i for i, w in enumerate(s.wp + s.wo) if w > 0]]
+        Ne = np.linalg.svd(Ja)[2][-1]
+        return Ne if np.linalg.det(np.vstack([Ja, Ne])) > 0 else -Ne
+
+    def reference_objective(self, q) -> tuple:
+        """(psi, dpsi/dq) of the optimisation task: jla-p in closed form (2.4.7-2.4.8); compatibility
+        psi = -phi = -1 / (u^T J_P J_P^T u) with dJ_P/dq_j from the pose kernel's Jdot qd by polarisation
+        (column k: [h(e_j + e_k) - h(e_j - e_k)] / 4, h(v) = Jdot_P(v) v)."""
+        s, q = self.settings, np.asarray(q, float)
+        if s.opt == "jla-p":
+            lo, hi = np.array(s.jla_lower), np.array(s.jla_upper)
+            x, k, p = (q - (lo + hi) / 2) / (hi - lo), np.array(s.opt_k), s.opt_p
+            return (float(np.sum(np.abs(k * x) ** p)),
+                    p * k ** p * np.abs(x) ** (p - 1) * np.sign(x) / (hi - lo))
+        u, E = np.array(s.opt_u), np.eye(self.n)
+        JP = self.robot.pose_jacobian_jdot(q, np.zeros(self.n))[2][:3]
+        h = lambda v: self.robot.pose_jacobian_jdot(q, v)[3][:3]
+        dJ = [np.array([(h(E[j] + E[k]) - h(E[j] - E[k])) / 4 for k in range(self.n)]).T for j in range(self.n)]
+        sv = JP.T @ u
+        sigma = sv @ sv
+        return -1 / sigma, np.array([2 * sv @ (dJ[j].T @ u) / sigma ** 2 for j in range(self.n)])
+
+    def reference_task_rows(self, q, h: float = 1e-6) -> dict:
+        """The optimisation and joint-combination rows of ca_rows at level 0 from numpy: Z = N_e^T
+        dpsi/dq (2.3.26), J_c by central differences of that Z (step h), Zdot_r = -opt_kz Z; Z = c^T q,
+        Zdot_r = angle_k (angle - Z). {'J', 'w', 'target', 'opt_z', 'opt_index', 'angle_z'} (opt_index
+        psi for jla-p, phi = alpha^2 for compatibility)."""
+        s, q = self.settings, np.asarray(q, float)
+        out = {"J": [], "w": [], "target": [], "opt_z": 0.0, "opt_index": 0.0, "angle_z": 0.0}
+        if s.opt != "none":
+            Z = lambda x: self.reference_null_vector(x) @ self.reference_objective(x)[1]
+            psi = self.reference_objective(q)[0]
+            out.update(opt_z=Z(q), opt_index=psi if s.opt == "jla-p" else -psi)
+            out["J"].append(np.array([(Z(q + h * e) - Z(q - h * e)) / (2 * h) for e in np.eye(self.n)]))
+            out["w"].append(s.opt_w)
+            out["target"].append(-s.opt_kz * out["opt_z"])
+        if s.angle_c is not None:
+            out["angle_z"] = float(np.array(s.angle_c) @ q)
+            out["J"].append(np.array(s.angle_c))
+            out["w"].append(s.angle_w)
+            out["target"].append(s.angle_k * (s.angle - out["angle_z"]))
+        out.update(J=np.array(out["J"]).reshape(-1, self.n), w=np.array(out["w"]), target=np.array(out["target"]))
+        return out
+
     def reference_system(self, t: float, q, traj_row):
         """(A, b, info) of the velocity-level step (3.3.7-3.3.11) + JLA + W_v, from the robot's
         pose Jacobian kernel and numpy's SVD."""
@@ -601,15 +650,17 @@ class ConfigurationControl:
         A = JP.T @ WP @ JP + JO.T @ WO @ JO + wv * np.eye(self.n)
         b = JP.T @ WP @ Pr + JO.T @ WO @ Or
         rows = self.reference_rows(t, q)
-        A += rows["J"].T @ np.diag(rows["w"]) @ rows["J"]
-        b += rows["J"].T @ (rows["w"] * rows["target"])
+        tasks = self.reference_task_rows(q)
+        for r in (rows, tasks):
+            A += r["J"].T @ np.diag(r["w"]) @ r["J"]
+            b += r["J"].T @ (r["w"] * r["target"])
         if s.jla:
             for i in range(self.n):
                 wj, qm = self.jla_weight(i, q[i])
                 A[i, i] += wj
                 b[i] += wj * s.jla_kc * (qm - q[i])
         return A, b, {"P": P, "ep": ep, "eo": eo, "wv": wv, "sigma_min": sv[-1], "cond": sv[0] / sv[-1],
-                      "Pr": Pr, "Or": Or, "wv_matrix": wv * np.eye(self.n), **rows}
+                      "Pr": Pr, "Or": Or, "wv_matrix": wv * np.eye(self.n), "tasks": tasks, **rows}
 
     def reference_step(self, t: float, q, traj_row) -> np.ndarray:
         """qdot = A^-1 b of `reference_system`."""
