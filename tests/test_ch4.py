@@ -78,3 +78,34 @@ def test_moca_s4_3(runs):
     assert np.max(qd[t > active]) > 0.1             # the evasive self-motion
     for entry in (off, on):
         _main_task_held(entry)
+
+
+def test_compatibility_s4_4(runs):
+    """S4-4: with the compatibility task alpha^2 along Y rises (by > 10 %) and the final configuration
+    is a maximum of alpha^2 over the self-motion (checked independently: closed-form planar inverse
+    kinematics at the same tip point, tool angle +-2 deg, gives a smaller alpha^2 on both sides); the
+    joint-torque norm falls (by > half); without the task alpha^2 stays put; -100 N held."""
+    from runtime.scenarios import load_robot
+    from runtime.scenarios import HERE
+    summary, logs = runs("ch4-compatibility")
+    off, on = summary["runs"]["compat_off"], summary["runs"]["compat_on"]
+    assert on["alpha2_final"] > 1.1 * on["alpha2_initial"]
+    assert abs(off["alpha2_final"] - off["alpha2_initial"]) < 0.01 * off["alpha2_initial"]
+    assert on["torque_norm_final_nm"] < 0.5 * off["torque_norm_final_nm"]
+    robot = load_robot(HERE / "robots" / "planar3_ch4.yaml")
+    q = logs["compat_on"]["q"][-1]
+    p, _ = robot.forward_kinematics(q)
+    l1, l2, l3 = 0.75, 0.75, 0.5
+
+    def alpha2(phi):
+        wx, wy = p[0] - l3 * np.cos(phi), p[1] - l3 * np.sin(phi)
+        q2 = -np.arccos((wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2 * l1 * l2))   # elbow up, as the run
+        q1 = np.arctan2(wy, wx) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+        J = np.array([[l1 * np.cos(q1) + l2 * np.cos(q1 + q2) + l3 * np.cos(phi),
+                       l2 * np.cos(q1 + q2) + l3 * np.cos(phi), l3 * np.cos(phi)]])       # d y / d q
+        return 1.0 / float((J @ J.T)[0, 0])
+    phi = float(np.sum(q))
+    assert alpha2(phi) == pytest.approx(on["alpha2_final"], rel=1e-9)
+    assert alpha2(phi - 2 * DEG) < alpha2(phi) > alpha2(phi + 2 * DEG)
+    for entry in (off, on):
+        _main_task_held(entry)

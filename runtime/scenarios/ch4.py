@@ -10,7 +10,7 @@ the rest of the file is runtime/config.py's format).
   TAIL_S, per segment (first and last: adaptive-7dof).
 - compatibility: the force transfer ratio along u = the surface normal, alpha^2 = 1 / (u^T J J^T u)
   (2.4.15-2.4.16, J the tool's linear Jacobian, base axes; THESIS-SPEC B.6) and the joint-torque norm
-  |tau| over time, their values at SETTLE_S (force built) and at the end (S4-4).
+  |tau| over time, alpha^2 at the start, both at SETTLE_S (force built) and at the end (S4-4).
 - null_space: |N_e^T qd|, N_e the unit null vector(s) of the active main-task rows (position rows
   with W_p > 0, orientation rows with W_o > 0), over time and its mean over the last TAIL_S (S4-6).
 - contact2: the second contact's force along its surface normal (pressing negative, as the task's
@@ -94,7 +94,7 @@ def compatibility(robot, res) -> tuple[dict, dict]:
     a2 = np.array([1.0 / float(np.sum((robot.jacobian(q)[:3].T @ u) ** 2)) for q in res.log["q"]])
     tau = np.linalg.norm(res.log["tau"], axis=1)
     i0 = int(np.searchsorted(t, SETTLE_S))
-    fields = {"alpha2_at_settle": float(a2[i0]), "alpha2_final": float(a2[-1]), "alpha2_max": float(a2.max()),
+    fields = {"alpha2_initial": float(a2[0]), "alpha2_at_settle": float(a2[i0]), "alpha2_final": float(a2[-1]), "alpha2_max": float(a2.max()),
               "torque_norm_at_settle_nm": float(tau[i0]), "torque_norm_final_nm": _tail(t, tau)}
     return fields, {"alpha^2 along the normal [rad^2/m^2]": a2, "|tau| [N m]": tau}
 
