@@ -289,6 +289,16 @@ def end_points(a, b) -> list:
     return [(e, onto(e, b)) for e in (a.p0, a.p1)] + [(onto(e, a), e) for e in (b.p0, b.p1)]
 
 
+def force_ellipsoid(J) -> dict:
+    """The force ellipsoid F^T (J J^T) F = 1 of a task Jacobian J (m x n; unit-norm joint torques
+    tau = J^T F, THESIS-SPEC B.6): its major axis is the eigenvector of the SMALLEST eigenvalue of
+    J J^T (the thesis says largest, Q-30), with transfer ratio alpha = lambda^-1/2 (2.4.15) along it.
+    {'major_axis', 'alpha_major', 'minor_axis', 'alpha_minor'} (unit axes, signs as numpy's eigh)."""
+    lam, vec = np.linalg.eigh(np.asarray(J, float) @ np.asarray(J, float).T)
+    return {"major_axis": vec[:, 0], "alpha_major": float(lam[0] ** -0.5),
+            "minor_axis": vec[:, -1], "alpha_minor": float(lam[-1] ** -0.5)}
+
+
 # ------------------------------------------------------------------ trajectories (one row per step)
 def line_trajectory(p0, R0, p1, R1, duration: float, dt: float = 0.01, hold: float = 0.0) -> np.ndarray:
     """(nk, CT_WIDTH) rows at t = k dt, k = 0 .. (duration + hold) / dt (§A.2 [R]): position linear in t
