@@ -1,9 +1,10 @@
-"""Command line: rdm check | generate | report, and the commands installed packages register.
+"""Command line: rdm check | generate | report | import | export, and the commands installed packages register.
 
 The toolchain knows none of its users: a package adds `rdm <name>` by an entry point in the group
 "rdm.commands" naming a `Command` (the runtime registers `simulate` and `demo`, runtime/cli.py);
 `rdm --help` lists what is installed. Every ROBOT is a description file or the name of a bundled
-robot (rediestro, planar3, stanford; default rediestro). User errors (bad description, bad task file)
+robot (rediestro, planar3, stanford; default rediestro); `check` and `generate` also take a URDF with
+--tip LINK [--base LINK] (rdm.urdf: the chain base -> tip, read directly). User errors (bad description, bad task file)
 print one line `rdm: <file>: <field>: <problem>` and exit with status 2; nothing is written.
 """
 from __future__ import annotations
@@ -38,15 +39,71 @@ def robot_arguments(p: argparse.ArgumentParser, optional: bool = True):
     p.add_argument("--force", action="store_true", help=FORCE_HELP)
 
 
-def _check(a):
+def chain_arguments(p: argparse.ArgumentParser, required: bool = False):
+    """--tip LINK and --base LINK of a URDF's chain."""
+    p.add_argument("--tip", required=required, help="URDF: the chain's tip link (its frame is the tool frame)")
+    p.add_argument("--base", default=None, help="URDF: the chain's base link (default: the root link)")
+
+
+def _robot(a):
+    """The RobotModel (a URDF's chain, with --tip) or the resolved description path of `a.robot`."""
+    from pathlib import Path
     from .loader import resolve_robot
-    from .model import load_model, summary
-    print(summary(load_model(resolve_robot(a.robot))))
+    if Path(a.robot).suffix.lower() == ".urdf":
+        from .urdf import model
+        if not a.tip:
+            raise RdmInputError("tip", "a URDF needs --tip LINK (the link whose frame is the tool frame)", a.robot)
+        return model(a.robot, a.tip, a.base)
+    if a.tip or a.base:
+        raise RdmInputError("tip" if a.tip else "base", "--tip and --base select a URDF's chain; "
+                                                       f"{a.robot} is not a .urdf file")
+    return resolve_robot(a.robot)
+
+
+def _check_arguments(p):
+    p.add_argument("robot", help=ROBOT_HELP + ", or a URDF with --tip")
+    chain_arguments(p)
+
+
+def _check(a):
+    from .model import RobotModel, load_model, summary
+    robot = _robot(a)
+    print(summary(robot if isinstance(robot, RobotModel) else load_model(robot)))
+
+
+def _import_arguments(p):
+    p.add_argument("urdf", help="the URDF file")
+    chain_arguments(p, required=True)
+    p.add_argument("--out", required=True, help="the robot description (YAML) to write")
+    p.add_argument("--name", default=None, help="the robot's name (default: from the URDF's robot name)")
+
+
+def _import(a):
+    from .urdf import import_urdf
+    m = import_urdf(a.urdf, a.tip, a.out, a.base, a.name)
+    joints = "".join("R" if l.revolute else "P" for l in m.links)
+    print(f"rdm: {a.out}: {m.name}, {m.dof} joints ({joints}), total mass {m.total_mass:.3f} kg, from {a.urdf}")
+
+
+def _export_arguments(p):
+    p.add_argument("robot", help=ROBOT_HELP)
+    p.add_argument("--urdf", required=True, help="the URDF file to write")
+
+
+def _export(a):
+    from .loader import resolve_robot
+    from .model import load_model
+    from .urdf import write_urdf
+    m = load_model(resolve_robot(a.robot))
+    write_urdf(m, a.urdf)
+    print(f"rdm: {a.urdf}: {m.name}, {m.dof} joints" + (" (rotor inertia in comments: URDF cannot carry it)"
+                                                         if any(l.motor.rotor_inertia for l in m.links) else ""))
 
 
 def _generate_arguments(p):
     from .derive.chain import DEFAULT_LEVEL, LEVELS
     robot_arguments(p, optional=False)
+    chain_arguments(p)
     p.add_argument("--quiet", action="store_true")
     p.add_argument("--level", type=int, default=DEFAULT_LEVEL, choices=sorted(LEVELS),
                    help=f"optimisation level: 0 plain ... {max(LEVELS)} all (default {DEFAULT_LEVEL}); "
@@ -56,7 +113,7 @@ def _generate_arguments(p):
 def _generate(a):
     from .generate import read_manifest
     from .loader import generate_robot
-    model, d = generate_robot(a.robot, a.backend, a.out, a.quiet, a.level, a.force)
+    model, d = generate_robot(_robot(a), a.backend, a.out, a.quiet, a.level, a.force)
     m = read_manifest(d)
     print(f"rdm: {model.name}: {len(m['functions'])} functions in {d.parent.parent / model.name} "
           f"({m['backend']}, key {m['build_key']})")
@@ -68,11 +125,13 @@ def _report(a):
 
 
 TOOLCHAIN = {
-    "check": Command("validate a robot description and print a summary",
-                     lambda p: p.add_argument("robot", help=ROBOT_HELP), _check),
+    "check": Command("validate a robot description and print a summary", _check_arguments, _check),
     "generate": Command("derive, emit and compile the C kernels", _generate_arguments, _generate),
     "report": Command("op counts of every function (Markdown; against Table A-2 for REDIESTRO)",
                       robot_arguments, _report),
+    "import": Command("write the robot description of a URDF's chain base -> tip (rdm/urdf.py)",
+                      _import_arguments, _import),
+    "export": Command("write a robot description as a URDF (rdm/urdf.py)", _export_arguments, _export),
 }
 
 
