@@ -58,11 +58,14 @@ links:
     mass: 3.375
     com: [0.25, 0, 0]
     inertia: {xx: 0.00140625, yy: 0.071015625, zz: 0.071015625, xy: 0, yz: 0, zx: 0}
-# Collision model: each link a capsule of radius 50 mm along its x axis from its joint to the next one
-# (the tool point for link 3), the planar arm's links of Chapters 2 and 4 (obstacles there are spheres
-# in the plane; the thesis gives no link width, so 50 mm is our choice). Self-collision: links 1 and 3.
+# Collision model (chosen; the thesis' links are line segments and its obstacles circles, Sec. 2.4.2):
+# each link a capsule along its x axis from its joint to the next one (the tool point for link 3) of
+# radius 25 mm = half the 50 mm bar of the inertial data above, so an obstacle sphere centred in the
+# plane of motion (z = 0) first touches the capsule where it would touch the bar's side face. The
+# capsules' round ends reach 25 mm past each joint (the bar's square ends do not: a slight
+# over-approximation at the joints). Self-collision: links 1 and 3 (the adjacent links are excluded).
 collision:
   links:
-    link1: [{capsule: {p0: [0, 0, 0], p1: [0.75, 0, 0], radius: 0.05}}]
-    link2: [{capsule: {p0: [0, 0, 0], p1: [0.75, 0, 0], radius: 0.05}}]
-    link3: [{capsule: {p0: [0, 0, 0], p1: [0.5, 0, 0], radius: 0.05}}]
+    link1: [{capsule: {p0: [0, 0, 0], p1: [0.75, 0, 0], radius: 0.025}}]
+    link2: [{capsule: {p0: [0, 0, 0], p1: [0.75, 0, 0], radius: 0.025}}]
+    link3: [{capsule: {p0: [0, 0, 0], p1: [0.5, 0, 0], radius: 0.025}}]
