@@ -197,7 +197,7 @@ def _theta_lines(theta) -> list:
     """The header's lines of the base inertial parameters: index, name, value for the description."""
     if theta is None:
         return []
-    return [c_comment(f"theta[{k}] {name} = {v:.17g}") for k, (name, v) in enumerate(zip(theta.names, theta.values))]
+    return [c_comment(f"theta[{k}] {name} = {v:.17g}") for k, (name, v) in enumerate(zip(theta["names"], theta["values"]))]
 
 
 def render(robot: str, functions: list, specs: dict, meta: dict) -> tuple[str, str]:

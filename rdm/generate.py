@@ -24,8 +24,7 @@ from pathlib import Path
 
 from . import __version__, build, emit, opcount
 from .derive.chain import DEFAULT_LEVEL, LEVELS, chain
-from .derive.functions import BY_NAME, SPECS, derive
-from .derive.regressor import base_parameters
+from .derive.functions import BY_NAME, REGRESSOR_FRICTION, SPECS, derive
 from .checks import singular_reasons
 from .errors import RdmInputError
 from .escape import c_identifier
@@ -56,14 +55,18 @@ def generator_digest() -> str:
     return h.hexdigest()
 
 
-def build_key(model: RobotModel, backend: str, functions=None, level: int = DEFAULT_LEVEL) -> str:
+def build_key(model: RobotModel, backend: str, functions=None, level: int = DEFAULT_LEVEL,
+              regressor_friction: bool = False) -> str:
     names = ",".join(functions) if functions else "all"
-    h = hashlib.sha256(f"{model.digest}|{backend}|{names}|{level}|{generator_digest()}".encode())
+    friction = "|regressor-friction" if regressor_friction else ""
+    h = hashlib.sha256(f"{model.digest}|{backend}|{names}|{level}{friction}|{generator_digest()}".encode())
     return h.hexdigest()[:16]
 
 
-def build_dir(model: RobotModel, backend: str, out: Path, functions=None, level: int = DEFAULT_LEVEL) -> Path:
-    return Path(out) / ".builds" / f"{model.name}-{backend}-{build_key(model, backend, functions, level)}"
+def build_dir(model: RobotModel, backend: str, out: Path, functions=None, level: int = DEFAULT_LEVEL,
+              regressor_friction: bool = False) -> Path:
+    key = build_key(model, backend, functions, level, regressor_friction)
+    return Path(out) / ".builds" / f"{model.name}-{backend}-{key}"
 
 
 class Progress:
@@ -86,13 +89,15 @@ def estimate_seconds(dof: int, backend: str) -> tuple[float, float]:
 
 
 def generate(model: RobotModel, backend: str = "casadi", out: Path = DEFAULT_OUT, quiet: bool = False,
-             source: str = "", functions=None, level: int = DEFAULT_LEVEL, force: bool = False) -> Path:
+             source: str = "", functions=None, level: int = DEFAULT_LEVEL, force: bool = False,
+             regressor_friction: bool = False) -> Path:
     """Generate, compile and publish the module of `model`; returns its (absolute) build directory.
 
     A build with the same key that verifies is reused as is (no work); a damaged one is rebuilt and
     replaced. `functions` limits the build to some of the API (benchmarks); such a build is keyed
     apart from the full one, as is each optimisation `level` (rdm.derive.chain.LEVELS). A robot of
-    more than MAX_DOF joints is refused unless `force`. If M(q) is singular (rdm.checks.singular_joints)
+    more than MAX_DOF joints is refused unless `force`. `regressor_friction` adds the 2n friction columns
+    FV, FC to the regressor (keyed apart). If M(q) is singular (rdm.checks.singular_joints)
     forward_dynamics is omitted and manifest["refused"] gives the reason. `source` (the description's
     path) names the description in errors; only its base name reaches the C."""
     if level not in LEVELS:
@@ -106,7 +111,8 @@ def generate(model: RobotModel, backend: str = "casadi", out: Path = DEFAULT_OUT
                                      f"limit of {MAX_DOF} joints; pass --force", where)
     out = Path(os.path.abspath(out))
     try:
-        return _generate(model, backend, out, quiet, source or model.name, functions, level, derive_s + compile_s)
+        return _generate(model, backend, out, quiet, source or model.name, functions, level, derive_s + compile_s,
+                         regressor_friction)
     except OSError as e:
         raise RdmInputError("output", f"cannot write: {e.strerror or e}", _shown(out)) from None
     except RdmInputError as e:
@@ -120,11 +126,11 @@ def _shown(path) -> str:
     return str(path) if str(path).isprintable() else repr(str(path))
 
 
-def _generate(model, backend, out, quiet, source, functions, level, estimate) -> Path:
+def _generate(model, backend, out, quiet, source, functions, level, estimate, regressor_friction) -> Path:
     c_identifier(model.name)        # it names files and C symbols: refused before anything is written
     if out.exists() and not out.is_dir():
         raise RdmInputError("output", "exists and is not a folder", _shown(out))
-    final = build_dir(model, backend, out, functions, level)
+    final = build_dir(model, backend, out, functions, level, regressor_friction)
     if verify(final):
         _publish(out, model.name, final)
         if not quiet:
@@ -134,6 +140,8 @@ def _generate(model, backend, out, quiet, source, functions, level, estimate) ->
     if os.path.lexists(final) and not quiet:
         print(f"rdm: {model.name}: cached build {final.name} is damaged; rebuilding", file=sys.stderr)
     specs = [BY_NAME[f] for f in functions] if functions else SPECS
+    if regressor_friction:
+        specs = [REGRESSOR_FRICTION if s.name == "regressor" else s for s in specs]
     refused = {}
     if any(s.name == "forward_dynamics" for s in specs):
         singular = singular_reasons(model)
@@ -142,7 +150,7 @@ def _generate(model, backend, out, quiet, source, functions, level, estimate) ->
             refused["forward_dynamics"] = f"M(q) is singular ({reasons})"
             specs = [s for s in specs if s.name != "forward_dynamics"]
     ch = chain(model, level)
-    theta = base_parameters(ch) if any(s.per_parameter for s in specs) else None
+    theta = next((_theta(s.parameters(ch), model) for s in specs if s.per_parameter), None)
     key = final.name.rsplit("-", 1)[1]
     with build.assembling(final, model.name, REQUIRED) as tmp:
         prog = Progress(len(specs) + 2, quiet)
@@ -182,21 +190,27 @@ def _generate(model, backend, out, quiet, source, functions, level, estimate) ->
                     "symbol": fn.name,
                     "inputs": [[n, s] for n, s, _ in fn.inputs],
                     "outputs": [[n, s] for n, s, _ in fn.outputs],
-                    "shapes": port_shapes(spec, model.dof, len(theta.names) if theta else None),
+                    "shapes": port_shapes(spec, model.dof, len(theta["names"]) if theta else None),
                     "ops": opcount.count(fn),
                     "derive_seconds": round(gen_time[spec.name], 4),
                 } for spec, fn in zip(specs, fns)},
             "refused": refused,
         }
         if theta:
-            manifest["base_parameters"] = {"names": list(theta.names), "values": [float(x) for x in theta.values],
-                                           "regrouping": theta.regrouping(model.dof)}
+            manifest["base_parameters"] = theta
         build.write_manifest(tmp, manifest, [f"{model.name}.h", f"{model.name}.c", so.name])
     _publish(out, model.name, final)
     prune_builds(out / ".builds", model.name, keep=final)
     if not quiet:
         _warn_refused(model.name, manifest)
     return final
+
+
+def _theta(bp, model) -> dict:
+    """The manifest's "base_parameters": theta's names, values for the description, regrouping, and
+    whether the friction columns are in."""
+    return {"names": list(bp.names), "values": [float(x) for x in bp.of(model)], "regrouping": bp.regrouping(model.dof),
+            "friction": bp.friction}
 
 
 def port_shapes(spec, n: int, p: int | None = None) -> dict:

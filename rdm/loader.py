@@ -14,12 +14,12 @@ from __future__ import annotations
 import os
 from importlib.resources import files
 from pathlib import Path
-from typing import NamedTuple
-
 import numpy as np
 
 from . import build, generate as gen
-from .derive.functions import BY_NAME
+from .derive.chain import chain
+from .derive.functions import BY_NAME, REGRESSOR_FRICTION
+from .derive.regressor import kinematics_difference, physical_names, physical_values
 from .errors import RdmInputError
 from .model import RobotModel, load_model
 
@@ -85,14 +85,34 @@ def _doc(spec, n: int, p: int | None = None) -> str:
                       returns, *outs, "", f"out= takes {out} to fill and return instead."])
 
 
-class BaseParameters(NamedTuple):
-    """The base inertial parameters theta of the regressor (Y theta = M qdd_r + C qd_r + G): names,
-    values for the description's data, and regrouping {name: [[coefficient, physical parameter], ...]}
-    (Khalil's XX..ZZ, MX, MY, MZ, M of link j about its joint frame origin, joint axes, and Ia the rotor
-    armature)."""
-    names: tuple
-    values: np.ndarray
-    regrouping: dict
+class BaseParameters:
+    """The base inertial parameters theta of the regressor (Y theta = M qdd_r + C qd_r + G): `names`,
+    `values` for the description's data, and `regrouping` {name: [[coefficient, physical parameter],
+    ...]} (Khalil's XX..ZZ, MX, MY, MZ, M of link j about its joint frame origin, joint axes, Ia the rotor
+    armature; with `friction`, FV and FC: the motors' viscous and Coulomb coefficients)."""
+
+    def __init__(self, model: RobotModel, manifest: dict):
+        self._model = model
+        self.names = tuple(manifest["names"])
+        self.values = np.array(manifest["values"], float)
+        self.regrouping = manifest["regrouping"]
+        self.friction = bool(manifest.get("friction", False))
+
+    def of(self, model: RobotModel) -> np.ndarray:
+        """theta (p,) for another RobotModel with the same kinematics (`rdm.model.parse` /
+        `load_model`): its physical parameters regrouped as `regrouping` says. RdmInputError naming
+        the field if its kinematics differ."""
+        if not isinstance(model, RobotModel):
+            raise RdmInputError("model", f"expected an rdm.model.RobotModel, got {type(model).__name__}")
+        wrong = kinematics_difference(chain(self._model), chain(model))
+        if wrong:
+            raise RdmInputError(wrong[0], f"{wrong[1]} from {self._model.name}'s: not the same regressor",
+                                model.name)
+        psi = dict(zip(physical_names(model.dof, self.friction), physical_values(model, self.friction)))
+        return np.array([sum(c * psi[p] for c, p in self.regrouping[name]) for name in self.names])
+
+    def __repr__(self):
+        return f"<rdm.BaseParameters of {self._model.name}: p = {len(self.names)}>"
 
 
 class RefusedFunction:
@@ -125,8 +145,7 @@ class Robot:
         self.name = model.name
         self.backend = self.manifest["backend"]
         theta = self.manifest.get("base_parameters")
-        self.base_parameters = BaseParameters(tuple(theta["names"]), np.array(theta["values"], float),
-                                              theta["regrouping"]) if theta else None
+        self.base_parameters = BaseParameters(model, theta) if theta else None
         Kernel = build.fastcall_module(self.directory.parent.parent).Kernel
         for fname, info in self.manifest["functions"].items():
             setattr(self, fname, self._wrap(fname, info, Kernel))
@@ -137,6 +156,8 @@ class Robot:
         """A `rdm/fastcall.c` Kernel bound to the C function of the cffi module, its argument names and
         shapes from the function's Spec (checked against the manifest's flat sizes and shapes)."""
         spec = BY_NAME.get(fname)
+        if fname == "regressor" and self.base_parameters.friction:
+            spec = REGRESSOR_FRICTION
         if spec is None:
             raise RdmInputError("manifest", f"unknown function {fname!r}", str(self.directory))
         p = len(self.base_parameters.names) if self.base_parameters else None
@@ -210,10 +231,11 @@ class Robot:
 
 
 def generate_robot(robot, backend: str = "casadi", out=None, quiet: bool = True, level: int = gen.DEFAULT_LEVEL,
-                   force: bool = False):
+                   force: bool = False, regressor_friction: bool = False):
     """(model, build directory) of a robot (a description file, a bundled robot's name or a
     RobotModel), generated into `out` (default `default_out`) unless cached; `force` lets generation
-    exceed rdm.generate.MAX_DOF joints."""
+    exceed rdm.generate.MAX_DOF joints; `regressor_friction` adds the friction columns to the
+    regressor (its own build)."""
     if isinstance(robot, RobotModel):
         model, source = robot, robot.name
     else:
@@ -221,14 +243,16 @@ def generate_robot(robot, backend: str = "casadi", out=None, quiet: bool = True,
         model, source = load_model(robot), str(robot)
     out = Path(out).resolve() if out is not None else default_out(robot)
     return model, gen.generate(model, backend=backend, out=out, quiet=quiet, source=source, level=level,
-                               force=force)
+                               force=force, regressor_friction=regressor_friction)
 
 
 def load(robot, backend: str = "casadi", out=None, quiet: bool = True, level: int = gen.DEFAULT_LEVEL,
-         force: bool = False) -> Robot:
+         force: bool = False, regressor_friction: bool = False) -> Robot:
     """Load a robot, generating and compiling its kernels if needed (cached; `generate_robot`).
 
     `robot` is a description file, a bundled robot's name (`bundled_robots()`) or a RobotModel; `out`
     the generated/ folder (default `default_out`); `level` one of rdm.derive.chain.LEVELS (default
-    DEFAULT_LEVEL, everything); `force` allows more than rdm.generate.MAX_DOF joints."""
-    return Robot(*generate_robot(robot, backend, out, quiet, level, force))
+    DEFAULT_LEVEL, everything); `force` allows more than rdm.generate.MAX_DOF joints;
+    `regressor_friction` builds the regressor with the 2n friction columns FV (qd_j), FC (sgn(qd_j))
+    after theta's, their values the motors' viscous and coulomb (keyed apart: its own cache entry)."""
+    return Robot(*generate_robot(robot, backend, out, quiet, level, force, regressor_friction))

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import rdm
 import reference as ref
 from conftest import ROBOTS, get_robot, random_q, rel_err
 
@@ -83,3 +84,84 @@ def test_regrouping_gives_the_values(name):
     for name_k, value in zip(bp.names, bp.values):
         recomputed = sum(c * phys[p] for c, p in bp.regrouping[name_k])
         assert abs(recomputed - value) <= 1e-9 * max(1.0, abs(value)), (name, name_k, recomputed, value)
+
+
+def _pinocchio_torque(model, q, qd, qd_r, qdd_r):
+    """M(q) qdd_r + C(q, qd) qd_r + G(q) of a RobotModel by Pinocchio."""
+    pm = ref.pinocchio_model(model)
+    pd = pm.createData()
+    M = pin.crba(pm, pd, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    return M @ qdd_r + pin.computeCoriolisMatrix(pm, pd, q, qd) @ qd_r + pin.computeGeneralizedGravity(pm, pd, q)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_friction_columns(name):
+    """--regressor-friction: theta's columns unchanged, then qd_j (FV_j) and sgn(qd_j) (FC_j, 0 at
+    qd_j = 0) on row j; values the motors' viscous and coulomb; Y theta = Pinocchio's M qdd_r + C qd_r + G
+    plus the friction torque; its own cache entry."""
+    from conftest import robot_path
+    plain = get_robot(name, "casadi")
+    robot = rdm.load(robot_path(name), regressor_friction=True)
+    n, p = robot.n, len(plain.base_parameters.names)
+    bp = robot.base_parameters
+    assert robot.directory != plain.directory and bp.friction and not plain.base_parameters.friction
+    assert bp.names == plain.base_parameters.names + tuple(f"FV{j}" for j in range(1, n + 1)) \
+        + tuple(f"FC{j}" for j in range(1, n + 1))
+    viscous = np.array([l.motor.viscous for l in robot.model.links])
+    coulomb = np.array([l.motor.coulomb for l in robot.model.links])
+    assert np.array_equal(bp.values[p:], np.concatenate([viscous, coulomb]))
+    for q, qd, qd_r, qdd_r in _samples(robot.model, 5, 4):
+        qd[n // 2] = 0.0
+        Y = robot.regressor(q, qd, qd_r, qdd_r)
+        assert Y.shape == (n, p + 2 * n)
+        assert np.array_equal(Y[:, :p], plain.regressor(q, qd, qd_r, qdd_r))
+        assert np.array_equal(Y[:, p:], np.hstack([np.diag(qd), np.diag(np.sign(qd))]))
+        want = _pinocchio_torque(robot.model, q, qd, qd_r, qdd_r) + viscous * qd + coulomb * np.sign(qd)
+        assert rel_err(Y @ bp.values, want) < TOL
+
+
+def _changed(name, edit):
+    """The bundled robot's description with `edit(data)` applied, parsed (rdm.model.parse)."""
+    import yaml
+    from conftest import robot_path
+    from rdm.model import parse
+    data = yaml.safe_load(robot_path(name).read_text())
+    edit(data)
+    return parse(data, f"{name} (edited)")
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_base_parameters_of_another_model(name):
+    """base_parameters.of(model): theta of a model with the same kinematics and other inertial data
+    (one link's mass, centre of mass and inertia changed, another's rotor): Y theta equals Pinocchio's
+    dynamics of that model; of(own model) = values."""
+    robot = get_robot(name, "casadi")
+    bp = robot.base_parameters
+    assert np.allclose(bp.of(robot.model), bp.values, rtol=1e-14, atol=1e-14)
+
+    def edit(data):
+        link = data["links"][-2]
+        link["mass"] = link["mass"] * 1.7 + 0.3
+        link["com"] = [c + 0.05 for c in link["com"]]
+        link["inertia"] = {k: x * 1.3 for k, x in link["inertia"].items()} if isinstance(link["inertia"], dict) \
+            else [[x * 1.3 for x in row] for row in link["inertia"]]
+        data["links"][0].setdefault("motor", {})["rotor_inertia"] = 0.5
+    other = _changed(name, edit)
+    theta = bp.of(other)
+    assert rel_err(theta, bp.values) > 1e-3
+    for q, qd, qd_r, qdd_r in _samples(robot.model, 5, 5):
+        assert rel_err(robot.regressor(q, qd, qd_r, qdd_r) @ theta, _pinocchio_torque(other, q, qd, qd_r, qdd_r)) < TOL
+
+
+def test_base_parameters_of_other_kinematics_is_refused():
+    robot = get_robot("rediestro", "casadi")
+
+    def edit(data):
+        data["links"][2]["dh"]["a"] = 0.1
+    with pytest.raises(rdm.errors.RdmInputError, match=r"links\[2\]: joint type or DH constants differ"):
+        robot.base_parameters.of(_changed("rediestro", edit))
+    with pytest.raises(rdm.errors.RdmInputError, match="gravity"):
+        robot.base_parameters.of(_changed("rediestro", lambda d: d.update(gravity=[0.0, 0.0, -1.62])))
+    with pytest.raises(rdm.errors.RdmInputError, match="joints, not 7"):
+        robot.base_parameters.of(get_robot("planar3", "casadi").model)

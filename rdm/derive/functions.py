@@ -37,7 +37,11 @@ class Spec:
     outputs: Callable           # n -> [Port]
     derive: Callable            # (chain, B, *input_lists) -> [flat output lists, one per output Port]
     doc: str
-    per_parameter: bool = False  # outputs take (n, p): p the number of base inertial parameters
+    parameters: Callable | None = None   # chain -> its BaseParameters, for outputs that take (n, p)
+
+    @property
+    def per_parameter(self) -> bool:
+        return self.parameters is not None
 
     def out_ports(self, n: int, p: int | None = None) -> list:
         return self.outputs(n, p) if self.per_parameter else self.outputs(n)
@@ -154,8 +158,18 @@ def d_fwddyn(ch, B, q, qd, tau, w):
     return [cholesky_solve(B, M, rhs)]
 
 
-def d_regressor(ch, B, q, qd, qd_r, qdd_r):
-    return [_flat(regressor(ch, B, q, qd, qd_r, qdd_r))]
+def _regressor_spec(friction: bool) -> Spec:
+    """The regressor, over theta or (`friction`) theta and the 2n friction parameters FV, FC."""
+    over = "the base inertial parameters theta" + (" and the friction parameters FV, FC" if friction else "")
+    return Spec("regressor", "Slotine-Li regressor, 4.3.4",
+                lambda n: [_q(n), _qd(n), _vec("qd_r", n, "reference joint velocities"),
+                           _vec("qdd_r", n, "reference joint accelerations")],
+                lambda n, p: [Port("Y", (n, p), f"n x p regressor over {over}, row-major")],
+                lambda ch, B, *xs: [_flat(regressor(ch, B, *xs, friction=friction))],
+                "Slotine-Li regressor: Y theta = M(q) qdd_r + C(q, qd) qd_r + G(q)"
+                + (" + diag(FV) qd + diag(FC) sgn(qd)" if friction else "")
+                + f", C the Christoffel matrix, M with the rotor armature, over {over} (manifest base_parameters).",
+                parameters=lambda ch: base_parameters(ch, friction))
 
 
 def d_aa(ch, B, K, Kd, Kdd):
@@ -234,12 +248,7 @@ SPECS = [
                                                                 _wrench()],
          lambda n: [_vec("qdd", n, "joint accelerations")], d_fwddyn,
          "qdd = M^-1 (tau - C qd - G - J^T F), LDL^T solve of the generated M."),
-    Spec("regressor", "Slotine-Li regressor, 4.3.4", lambda n: [_q(n), _qd(n), _vec("qd_r", n, "reference joint velocities"),
-                                                            _vec("qdd_r", n, "reference joint accelerations")],
-         lambda n, p: [Port("Y", (n, p), "n x p regressor over the base inertial parameters theta, row-major")],
-         d_regressor, "Slotine-Li regressor: Y theta = M(q) qdd_r + C(q, qd) qd_r + G(q), C the Christoffel matrix, "
-         "M with the rotor armature, over the base inertial parameters theta (manifest base_parameters).",
-         per_parameter=True),
+    _regressor_spec(False),
     Spec("angle_axis_rates", "ddAA2alpha, Appendix C (C.3-C.22)",
          lambda n: [_vec("K", 3, "angle-axis vector k theta"), _vec("Kd", 3, "its first derivative"),
                     _vec("Kdd", 3, "its second derivative")],
@@ -252,6 +261,7 @@ SPECS = [
          d_rr, "Redundancy-resolution products at the Jacobian of q (weights diagonal)."),
 ]
 BY_NAME = {s.name: s for s in SPECS}
+REGRESSOR_FRICTION = _regressor_spec(True)     # replaces "regressor" in a build with friction columns
 
 
 def derive(spec: Spec, ch: Chain, B):
@@ -260,7 +270,7 @@ def derive(spec: Spec, ch: Chain, B):
     syms = [B.inputs(p.name, p.size) for p in ins]
     with B.context():
         outs = spec.derive(ch, B, *syms)
-    ports = spec.out_ports(ch.n, len(base_parameters(ch).names) if spec.per_parameter else None)
+    ports = spec.out_ports(ch.n, len(spec.parameters(ch).names) if spec.per_parameter else None)
     for p, v in zip(ports, outs, strict=True):
         if len(v) != p.size:
             raise ValueError(f"{spec.name}: {p.name} derived as {len(v)} values, shape {p.shape}")

@@ -36,10 +36,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .algebra import ZERO3, Z, Mat3, Vec3, add, mul, neg, sub
-from .chain import DEFAULT_LEVEL, Chain, Joint, base_parameters as regroup
+from .chain import DEFAULT_LEVEL, Chain, Joint, base_parameters as regroup, chain
 from .kinematics import JointTrig
 
 NAMES = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M", "Ia")
+FRICTION = ("FV", "FC")   # the friction columns: viscous qd_j, Coulomb sgn(qd_j) (sgn(0) = 0)
 _J = {0: (0, 0), 1: (0, 1), 2: (0, 2), 3: (1, 1), 4: (1, 2), 5: (2, 2)}
 ROWS_PER_CANDIDATE = 2   # the rank test's random states give twice as many rows (n each) as candidates
 RANK_TOL = 1e-9          # relative: a column with a residual below this is dependent
@@ -71,22 +72,57 @@ def _unit(ch: Chain, index: int) -> Chain:
     return replace(ch, joints=tuple(joints))
 
 
-def physical_names(n: int) -> list:
-    return [f"{p}{j + 1}" for j in range(n) for p in NAMES]
+def physical_names(n: int, friction: bool = False) -> list:
+    """psi's names: NAMES of joint 1, ..., joint n, then (with friction) FV1..FVn, FC1..FCn."""
+    names = [f"{p}{j + 1}" for j in range(n) for p in NAMES]
+    return names + [f"{f}{j + 1}" for f in FRICTION for j in range(n)] if friction else names
+
+
+def physical_values(model, friction: bool = False) -> np.ndarray:
+    """psi of a RobotModel (physical_names order): link parameters about the joint frame origins, joint
+    axes (as `chain` forms them, either DH convention), then the motors' viscous and Coulomb
+    coefficients."""
+    psi = [x for jt in chain(model).joints for x in _vector(jt)]
+    if friction:
+        psi += [l.motor.viscous for l in model.links] + [l.motor.coulomb for l in model.links]
+    return np.array(psi, float)
+
+
+def kinematics_difference(ch: Chain, other: Chain) -> tuple | None:
+    """(field, problem) of the first thing besides the inertial parameters that Y depends on and that
+    differs between two chains (joint count, joint type, DH constants, the frames the link data is
+    given in, gravity), None if they have the same regressor."""
+    if ch.n != other.n:
+        return "links", f"{other.n} joints, not {ch.n}"
+    for j, (a, b) in enumerate(zip(ch.joints, other.joints)):
+        if (a.revolute, a.alpha, a.a, a.d, a.theta) != (b.revolute, b.alpha, b.a, b.d, b.theta):
+            return f"links[{j}]", "joint type or DH constants differ"
+    for j, (a, b) in enumerate(zip(ch.link_offsets, other.link_offsets)):
+        if a != b:
+            return f"links[{j}].dh", "the link frame (standard DH a, alpha) differs"
+    if ch.link_offsets != other.link_offsets:
+        return "convention", "differs"
+    if ch.gravity != other.gravity:
+        return "gravity", f"{list(other.gravity)}, not {list(ch.gravity)}"
+    return None
 
 
 @dataclass(frozen=True)
 class BaseParameters:
     names: tuple          # theta's names: the candidate each one is kept as
     candidates: tuple     # index (into physical_names) of each theta's candidate entry
-    matrix: np.ndarray    # p x 11n: theta = matrix @ psi, psi the physical parameters (physical_names)
-    values: np.ndarray    # theta for the chain's own parameters
+    matrix: np.ndarray    # p x len(psi): theta = matrix @ psi, psi the physical parameters (physical_names)
+    friction: bool        # with the 2n friction columns at the end
 
     def regrouping(self, n: int) -> dict:
         """{name: [[coefficient, physical parameter], ...]}, the non-zero terms of each theta."""
-        phys = physical_names(n)
+        phys = physical_names(n, self.friction)
         return {name: [[float(c), phys[k]] for k, c in enumerate(row) if c != 0.0]
                 for name, row in zip(self.names, self.matrix)}
+
+    def of(self, model) -> np.ndarray:
+        """theta for a RobotModel (of the chain's kinematics: the caller checks)."""
+        return self.matrix @ physical_values(model, self.friction)
 
 
 def _numeric_columns(ch: Chain, candidates, rng) -> np.ndarray:
@@ -102,15 +138,22 @@ def _numeric_columns(ch: Chain, candidates, rng) -> np.ndarray:
     return np.vstack(rows)
 
 
-def base_parameters(ch: Chain) -> BaseParameters:
-    """theta of the chain (module docstring); the same at every optimisation level."""
-    return _base_parameters(replace(ch, level=DEFAULT_LEVEL))
+def base_parameters(ch: Chain, friction: bool = False) -> BaseParameters:
+    """theta of the chain (module docstring), the same at every optimisation level; with `friction` the
+    2n friction parameters FV, FC appended (each its own column: no inertial column is linear in qd
+    alone or a sign)."""
+    bp = _base_parameters(replace(ch, level=DEFAULT_LEVEL))
+    if not friction:
+        return bp
+    n, k = ch.n, len(NAMES)
+    extra = physical_names(ch.n, True)[n * k:]
+    matrix = np.block([[bp.matrix, np.zeros((len(bp.names), 2 * n))], [np.zeros((2 * n, n * k)), np.eye(2 * n)]])
+    return BaseParameters(bp.names + tuple(extra), bp.candidates + tuple(range(n * k, n * k + 2 * n)), matrix, True)
 
 
 @functools.cache
 def _base_parameters(ch: Chain) -> BaseParameters:
     n, k = ch.n, len(NAMES)
-    phys = np.array([x for jt in ch.joints for x in _vector(jt)])
     # A: physical -> regrouped entries, column by column (chain.base_parameters is linear)
     A = np.array([[x for jt in regroup(_unit(ch, i)).joints for x in _vector(jt)] for i in range(n * k)]).T
     A[np.abs(A) < COEF_TOL] = 0.0
@@ -134,7 +177,7 @@ def _base_parameters(ch: Chain) -> BaseParameters:
     T = np.array(K) @ A[candidates]
     T[np.abs(T) < COEF_TOL] = 0.0
     names = tuple(physical_names(n)[candidates[c]] for c in kept)
-    return BaseParameters(names, tuple(candidates[c] for c in kept), T, T @ phys)
+    return BaseParameters(names, tuple(candidates[c] for c in kept), T, False)
 
 
 def _to_child(pose, m):
@@ -216,15 +259,15 @@ def _body_columns(B, V, Vr, A):
 
 
 def _columns(ch: Chain, B, trig: JointTrig, qd, qd_r, qdd_r, indices) -> list:
-    """The torque columns (n entries each) of the physical parameters `indices` (physical_names):
-    parameter k of body i acts through its body wrench F_ik only, tau_j = S_j . F_ik for j <= i, with
-    S_j joint j's motion axis carried out to frame i (i(i-1)/2 motion transforms in all); the rotor
-    armature Ia_i gives qdd_r,i on row i."""
+    """The torque columns (n entries each) of the physical parameters `indices` (physical_names with
+    friction): parameter k of body i acts through its body wrench F_ik only, tau_j = S_j . F_ik for
+    j <= i, with S_j joint j's motion axis carried out to frame i (i(i-1)/2 motion transforms in all);
+    the rotor armature Ia_i gives qdd_r,i on row i, FV_i qd_i, FC_i sgn(qd_i)."""
     n, k = ch.n, len(NAMES)
     motion = _motion(ch, B, trig, qd, qd_r, qdd_r)
-    wanted = {c // k for c in indices}
+    wanted = {c // k for c in indices if c < n * k}
     axes, wrenches = [], {}
-    for i, jt in enumerate(ch.joints[:max(wanted) + 1]):
+    for i, jt in enumerate(ch.joints[:max(wanted, default=-1) + 1]):
         if i:
             axes = [_var(B, _to_child(trig.pose(ch, i), s)) for s in axes]
         axes.append((Z, ZERO3) if jt.revolute else (ZERO3, Z))
@@ -234,7 +277,10 @@ def _columns(ch: Chain, B, trig: JointTrig, qd, qd_r, qdd_r, indices) -> list:
     for c in indices:
         i, kind = divmod(c, k)
         col = [0.0] * n
-        if NAMES[kind] == "Ia":
+        if c >= n * k:
+            coulomb, j = divmod(c - n * k, n)
+            col[j] = sub(B.select_lt(0.0, qd[j], 1.0, 0.0), B.select_lt(qd[j], 0.0, 1.0, 0.0)) if coulomb else qd[j]
+        elif NAMES[kind] == "Ia":
             col[i] = qdd_r[i]
         else:
             nn, f = wrenches[i][1][kind]
@@ -244,7 +290,7 @@ def _columns(ch: Chain, B, trig: JointTrig, qd, qd_r, qdd_r, indices) -> list:
     return cols
 
 
-def regressor(ch: Chain, B, q, qd, qd_r, qdd_r) -> list:
+def regressor(ch: Chain, B, q, qd, qd_r, qdd_r, friction: bool = False) -> list:
     """Y (n x p, by rows): column k the torque column of theta's k-th candidate (module docstring)."""
-    cols = _columns(ch, B, JointTrig(ch, B, q), qd, qd_r, qdd_r, base_parameters(ch).candidates)
+    cols = _columns(ch, B, JointTrig(ch, B, q), qd, qd_r, qdd_r, base_parameters(ch, friction).candidates)
     return [[col[i] for col in cols] for i in range(ch.n)]
