@@ -21,6 +21,7 @@ from conftest import rel_err, robot_path
 from rdm import urdf
 from rdm.errors import RdmInputError
 from rdm.model import load_model
+from test_model_mounting import MOUNTS, mounted
 
 pin = pytest.importorskip("pinocchio")
 
@@ -234,27 +235,36 @@ def test_bad_urdf(case, tmp_path):
     assert "Traceback" not in r.stderr and not target.exists() and not list(tmp_path.glob(".out.yaml*"))
 
 
-def test_cli_urdf_options():
+def test_cli_urdf_options(tmp_path):
     """rdm check/generate take a URDF with --tip; without it, or --tip on a YAML: one line, exit 2."""
     def run(*args):
         return subprocess.run([sys.executable, "-m", "rdm", *args], capture_output=True, text=True, cwd=ROOT)
     r = run("check", "robots/ur5.urdf", "--tip", "tool0")
     assert r.returncode == 0 and "dof          6 (RRRRRR)" in r.stdout and "base         p = [0.0, 0.0, 0.089159]" in r.stdout
+    r = run("generate", "robots/ur5.urdf", "--tip", "tool0", "--out", str(tmp_path), "--quiet")
+    assert r.returncode == 0 and r.stdout.startswith("rdm: ur5: "), r.stderr
+    assert (tmp_path / "ur5" / "manifest.json").is_file()
     for args, field in ((("check", "robots/ur5.urdf"), "tip"), (("check", "planar3", "--tip", "x"), "tip")):
         r = run(*args)
         assert r.returncode == 2 and f": {field}: " in r.stderr and r.stderr.count("\n") == 1, r.stderr
 
 
 # ----------------------------------------------------------------------------------- out
-@pytest.mark.parametrize("name", ["rediestro", "planar3", "stanford"])
-def test_export_against_pinocchio(name, tmp_path):
+@pytest.mark.parametrize("name", ["rediestro", "planar3", "stanford", "rediestro_ceiling"])
+def test_export_against_pinocchio(name, tmp_path, tmp_path_factory):
     """`rdm export`: Pinocchio's parser on the URDF gives rdm's dynamics less the rotor inertia, which
-    the URDF states in a comment per joint."""
+    the URDF states in a comment per joint. The ceiling-mounted REDIESTRO (tests/test_model_mounting.py)
+    checks the mounting against a fixed joint at the root of a URDF read by Pinocchio."""
     target = tmp_path / f"{name}.urdf"
-    r = subprocess.run([sys.executable, "-m", "rdm", "export", name, "--urdf", str(target)], capture_output=True,
-                       text=True, cwd=ROOT)
-    assert r.returncode == 0, r.stderr
-    robot = rdm.load(robot_path(name))
+    if name in MOUNTS:
+        model = mounted(name)
+        robot = rdm.load(model, out=tmp_path_factory.getbasetemp() / "mounted")   # test_model_mounting's build
+        urdf.write_urdf(model, target)
+    else:
+        r = subprocess.run([sys.executable, "-m", "rdm", "export", name, "--urdf", str(target)],
+                           capture_output=True, text=True, cwd=ROOT)
+        assert r.returncode == 0, r.stderr
+        robot = rdm.load(robot_path(name))
     arm = [l.motor.rotor_inertia for l in robot.model.links]
     text = target.read_text()
     assert all(f"rotor inertia (armature) {a!r} kg m^2" in text for a in arm if a)
