@@ -108,12 +108,14 @@ def _generate_arguments(p):
     p.add_argument("--level", type=int, default=DEFAULT_LEVEL, choices=sorted(LEVELS),
                    help=f"optimisation level: 0 plain ... {max(LEVELS)} all (default {DEFAULT_LEVEL}); "
                         "see rdm/derive/chain.py")
+    p.add_argument("--regressor-friction", action="store_true",
+                   help="the regressor with 2n friction columns FV<j> (qd_j), FC<j> (sgn qd_j) (its own build)")
 
 
 def _generate(a):
     from .generate import read_manifest
     from .loader import generate_robot
-    model, d = generate_robot(_robot(a), a.backend, a.out, a.quiet, a.level, a.force)
+    model, d = generate_robot(_robot(a), a.backend, a.out, a.quiet, a.level, a.force, a.regressor_friction)
     m = read_manifest(d)
     print(f"rdm: {model.name}: {len(m['functions'])} functions in {d.parent.parent / model.name} "
           f"({m['backend']}, key {m['build_key']})")

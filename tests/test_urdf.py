@@ -294,3 +294,14 @@ def test_round_trip_urdf_yaml_urdf(out):
         assert rel_err(pin.rnea(pm, d1, pin_q(pm, q), qd, qdd), pin.rnea(orig, d2, pin_q(orig, q), qd, qdd)) < TOL
         assert rel_err(pin.crba(pm, d1, pin_q(pm, q)), pin.crba(orig, d2, pin_q(orig, q))) < TOL
 
+
+
+def test_cli_regressor_friction(tmp_path):
+    """`rdm generate --regressor-friction` (rdm/cli.py): the build's regressor has the 2n friction
+    columns FV<j>, FC<j> at the end (helper A's generate option), on a URDF's chain too."""
+    import json
+    r = subprocess.run([sys.executable, "-m", "rdm", "generate", "robots/ur5.urdf", "--tip", "tool0", "--quiet",
+                        "--regressor-friction", "--out", str(tmp_path)], capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    theta = json.loads((tmp_path / "ur5" / "manifest.json").read_text())["base_parameters"]
+    assert theta["friction"] and theta["names"][-12:] == [f"FV{j}" for j in range(1, 7)] + [f"FC{j}" for j in range(1, 7)]
