@@ -41,7 +41,7 @@ a bad file gets a one-line `RdmInputError` naming the line and the field.
                  # (4.3.14/4.3.16), a^-dot = -Gamma Y^T s (4.3.19) when gamma > 0
                  lambda_x: 10 | [6] (1/s, [position, orientation]), kd: 50 | [n] (N m s/rad),
                  gamma: 0 | [p] (0: fixed parameters), theta: plant | nominal | {mass_scale: 1,
-                 first_moment_scale: 1}, projection: {relative: 1, absolute: 0.05} | none,
+                 first_moment_scale: 1}, projection: {relative: 2, absolute: 0.5} | none,
                  # ldpd (E.2): tau = M(q)[qdd_d + kv (qd_d - qd) + kp (q_d - q)] + bias(q, qd) + f^,
                  # f^ = friction_scale (Coulomb sgn + viscous) when friction_compensation
                  # (kp default 10, kv 6.3: 5.4.2.2; scalars or [n])
@@ -114,9 +114,10 @@ MAX_SUBSTEPS_PER_PERIOD = LIMITS["RT_MAX_SUBSTEPS"]   # RK4 steps between two co
 MODES = ("modified", "original", "slotine-li", "ldpd")
 # slotine-li's defaults (the thesis gives no values, Q-35/Q-37): Lambda 10 1/s puts the reference's
 # error pole at the modified AHIC's lambda (5.4.2.1: 7.5-12.5); K_D 50 N m s/rad per joint; gamma 0 keeps
-# the parameters fixed (computed torque on the reference of C.4); the projection box +-(100 % + 0.05 SI)
-# about a^(0) lets a +30 % model error and a payload of the robot's scale be learnt
-SLOTINE_DEFAULTS = {"lambda_x": 10.0, "kd": 50.0, "gamma": 0.0, "relative": 1.0, "absolute": 0.05}
+# the parameters fixed (computed torque on the reference of C.4); the projection box +-(200 % + 0.5 SI)
+# about a^(0) only catches a drifting estimate (sensor noise): a +30 % model error, a payload of the
+# last link's mass at its length (planar3: MX3 0.84 -> 1.94 kg m with 2 kg) stay inside it
+SLOTINE_DEFAULTS = {"lambda_x": 10.0, "kd": 50.0, "gamma": 0.0, "relative": 2.0, "absolute": 0.5}
 # LDPD's gains of the thesis' runs (5.4.2.2: K_p = 10, K_v = 6.3)
 LDPD_DEFAULTS = {"kp": 10.0, "kv": 6.3}
 PLANT_DEFAULTS = {"model": "dynamic", "rate_hz": 1000.0, "friction": True, "actuators": True, "encoders": True,
@@ -329,6 +330,11 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
         if jit[1] < jit[0]:
             co.fail("jitter_s", f"expected [min, max] with min <= max, got {jit}")
     ctrl["jitter_s"] = jit
+    if mode == "slotine-li" and co.has("jla"):
+        co.fail("jla", "slotine-li's joint-limit avoidance is the velocity-level one of the avoidance section "
+                       "(jla, jla_lower, jla_upper, jla_kc, ...)")
+    if mode == "slotine-li" and len(set(ctrl["wv"])) > 1:
+        co.fail("wv", f"slotine-li takes one W_v value (ca_reference's W_v = wv I), got {ctrl['wv']}")
     jl = co.sub("jla", {"enabled", "margin_deg", "buffer_deg", "w0", "kp", "kv"})
     ctrl["jla"] = {"enabled": jl.boolean("enabled", True), "margin": jl.number("margin_deg", 5.0, minimum=0.0) * DEG,
                    "buffer": jl.number("buffer_deg", 5.0, positive=True) * DEG, "w0": jl.number("w0", 1000.0, minimum=0.0),

@@ -20,7 +20,7 @@ from rdm.build import CFLAGS, assembling, cffi_build, import_module, intact, loa
 
 CSRC = Path(__file__).parent / "csrc"
 KERNELS = ("pose_jacobian_jdot", "mass_matrix", "bias_forces", "inverse_dynamics", "angle_axis_rates",
-           "rr_products", "link_kinematics", "link_frames")
+           "rr_products", "link_kinematics", "link_frames", "regressor")
 # the runtime's own C, compiled with the robot's kernels: the loop (rt.c), collision avoidance (ca.c)
 # on the exact geometry (geometry.c); cffi's cdef is the three headers
 SOURCES = ("rt.c", "ca.c", "geometry.c")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -19,6 +19,7 @@ from .plant import sensor as jr3
 from . import trajectory
 from .config import RunConfig
 from .core import double_ptr, load_core, n_params
+from .avoidance import ConfigurationControl, Settings
 from .frames import ConstraintFrame
 from .layout import enum, log_columns
 
@@ -43,7 +44,7 @@ class Result:
 
 
 # rt_sim.mode (enum rt_mode; RT_JOINT_PID is runtime.tracking's)
-MODE_CODES = {"original": "RT_ORIGINAL", "modified": "RT_MODIFIED", "ldpd": "RT_LDPD"}
+MODE_CODES = {"original": "RT_ORIGINAL", "modified": "RT_MODIFIED", "slotine-li": "RT_SLOTINE_LI", "ldpd": "RT_LDPD"}
 FRICTION_COMPENSATION_DEAD_BAND = 0.01    # rad/s: sgn(qd) of the compensation (5.2.15) is linear below it
 
 
@@ -61,6 +62,45 @@ def joint_task_table(segments: list, q0) -> np.ndarray:
             row[c:c + 6] = trajectory.quintic(q[i], 0.0, 0.0, sg["q"][i], 0.0, 0.0, sg["t1"] - sg["t0"])
         q = sg["q"]
     return table
+
+
+def scaled_model(model, mass_scale: float, first_moment_scale: float):
+    """`model` with every link mass times mass_scale and every first moment m c times
+    first_moment_scale (c times first_moment_scale / mass_scale), the inertia about the CoM unchanged."""
+    links = tuple(replace(l, mass=l.mass * mass_scale,
+                          com=tuple(c * first_moment_scale / mass_scale for c in l.com)) for l in model.links)
+    return replace(model, links=links, digest="")
+
+
+def controller_theta(robot, plant, theta, source: str) -> np.ndarray:
+    """The slotine-li controller's a^(0): the base parameters (robot.base_parameters) of the robot
+    file ('nominal'), of the plant ('plant': with a payload, the payload robot's), or of the file's
+    model scaled as {mass_scale, first_moment_scale} (base_parameters.of)."""
+    bp = robot.base_parameters
+    if theta == "nominal":
+        return np.array(bp.values, float)
+    if theta == "plant":
+        return np.array(plant.base_parameters.values, float)
+    return np.asarray(bp.of(scaled_model(robot.model, theta["mass_scale"], theta["first_moment_scale"])), float)
+
+
+POSITIVE_PHYSICAL = ("XX", "YY", "ZZ", "M", "Ia")    # inertias about the joint frame's axes, masses, armatures
+
+
+def parameter_bounds(robot, a0: np.ndarray, projection) -> tuple[np.ndarray, np.ndarray]:
+    """The projection box of the adaptation (runtime.config): |a_k - a0_k| <= relative |a0_k| + absolute,
+    and a_k >= 0 for a base parameter whose regrouping has only positive coefficients on masses,
+    diagonal inertias and armatures (Khalil's M, XX, YY, ZZ, Ia: a positive combination of positive
+    physical parameters); no projection: unbounded."""
+    if projection is None:
+        return np.full(len(a0), -np.inf), np.full(len(a0), np.inf)
+    half = projection["relative"] * np.abs(a0) + projection["absolute"]
+    lo, hi = a0 - half, a0 + half
+    for k, name in enumerate(robot.base_parameters.names):
+        terms = robot.base_parameters.regrouping[name]
+        if all(c > 0 and phys.rstrip("0123456789") in POSITIVE_PHYSICAL for c, phys in terms):
+            lo[k] = max(lo[k], 0.0)
+    return lo, hi
 
 
 def make_cframe(robot, cfg: RunConfig) -> ConstraintFrame:
@@ -167,6 +207,17 @@ class Simulation:
 
     def __init__(self, robot, cfg: RunConfig, cflags=()):
         self.robot, self.cfg = robot, cfg
+        pc, ctrl, sen = cfg.plant, cfg.controller, cfg.sensor
+        plant = robot
+        if pc["payload"] is not None:          # the plant: the robot with the payload; the controller's model: robot
+            if ctrl["mode"] != "slotine-li":
+                raise RdmInputError("plant.payload", f"needs controller.mode slotine-li (mode {ctrl['mode']}'s model is "
+                                                     f"the plant's own kernels: it would know the payload)", cfg.source)
+            from .payload import plant_robot
+            pl = pc["payload"]
+            plant = plant_robot(robot, pl["mass_kg"], pl["com"], pl["inertia"])
+        self.plant = plant
+        robot = plant                         # the kernels the loop is compiled with
         refused = robot.manifest.get("refused", {}).get("forward_dynamics")
         if refused and cfg.plant["model"] == "dynamic":
             raise RdmInputError("plant.model", f"dynamic needs the forward dynamics of robot {robot.name}, refused at "
@@ -178,7 +229,6 @@ class Simulation:
         self.cols, self.width = log_columns(n, p=n_params(robot))
         s = self.s = ffi.new("rt_sim *")
         C = self.C = make_cframe(robot, cfg)
-        pc, ctrl, sen = cfg.plant, cfg.controller, cfg.sensor
         # --- measured initial pose -> task plan (the first segment starts there, A.2.2.1)
         set_plant(s, model, pc)
         p0, R0 = robot.forward_kinematics(self.encode(cfg.q0))
@@ -189,9 +239,8 @@ class Simulation:
         s.RC = list(C.R.ravel())
         s.pC = list(C.p)
         # --- controller
-        if ctrl["mode"] not in MODE_CODES or cfg.contact2 is not None or pc["payload"] is not None:
-            raise RdmInputError("controller.mode", f"{ctrl['mode']} / contact2 / payload: not in this loop yet",
-                                cfg.source)
+        if cfg.contact2 is not None:
+            raise RdmInputError("environment.contact2", "not in this loop yet", cfg.source)
         s.mode = enum("rt_mode")[MODE_CODES[ctrl["mode"]]]
         if ctrl["mode"] != "ldpd":               # the ERC's [position, orientation] gains (LDPD's: per joint)
             s.kp, s.kv = list(ctrl["kp"]), list(ctrl["kv"])
@@ -206,16 +255,18 @@ class Simulation:
             s.njseg, s.jseg = len(self.jseg), double_ptr(ffi, self.jseg)
             s.ld_kp, s.ld_kv = list(ctrl["kp"]), list(ctrl["kv"])
         jl = ctrl["jla"]
-        s.jla = int(jl["enabled"])
+        s.jla = int(jl["enabled"] and ctrl["mode"] != "slotine-li")     # slotine-li: the avoidance section's JLA
         lo, hi = model.lower, model.upper
         s.jl_lo, s.jl_hi = list(lo + jl["margin"]), list(hi - jl["margin"])     # an infinite limit stays one
         s.jl_buf, s.jl_w0, s.jl_kp, s.jl_kv = jl["buffer"], jl["w0"], jl["kp"], jl["kv"]
         s.dt_max = ctrl["dt_max_s"]
         self.avoidance = None
-        if cfg.avoidance is not None:          # collision rows (ca_rows, level 1) in the RR
-            from .avoidance import ConfigurationControl
-            self.avoidance = ConfigurationControl(robot, cfg.avoidance, cfg.obstacles, cfg.source, cflags)
+        if cfg.avoidance is not None or ctrl["mode"] == "slotine-li":
+            # collision rows (ca_rows, level 1) in the RR; slotine-li: the reference (ca_reference)
+            self.avoidance = ConfigurationControl(robot, self._ca_settings(), cfg.obstacles, cfg.source, cflags)
             s.ca = self.avoidance.c
+        if ctrl["mode"] == "slotine-li":
+            self._slotine(s)
         if cfg.surface is not None:
             sf = cfg.surface
             pt, nn = (C.point_to_base(sf.point), C.to_base(sf.normal)) if cfg.surface_frame == "C" else (sf.point, sf.normal)
@@ -228,6 +279,38 @@ class Simulation:
         # --- initial state
         self.tk = sample_times(cfg)
         start(lib, ffi, s, cfg.q0, cfg.qd0, self.tk[1] - self.tk[0] if len(self.tk) > 1 else 1.0 / ctrl["rate_hz"])
+
+    def _ca_settings(self) -> Settings:
+        """The configuration controller's settings: the avoidance section's (default: no collision
+        rows without one); slotine-li's reference takes the controller's W_P, W_O (per segment, in C)
+        and W_v = wv I at the velocity level (wv_mode fixed)."""
+        cfg, ctrl = self.cfg, self.cfg.controller
+        st = cfg.avoidance if cfg.avoidance is not None else Settings(self_collision=False)
+        if ctrl["mode"] != "slotine-li":
+            return st
+        if st.wv_mode != "fixed":
+            raise RdmInputError("avoidance.wv_mode", "slotine-li's reference needs a fixed W_v (ca_reference)", cfg.source)
+        return replace(st, wp=tuple(ctrl["wp"]), wo=tuple(ctrl["wo"]), wv=ctrl["wv"][0])
+
+    def _slotine(self, s):
+        """The Slotine-Li fields of `s`: Lambda, K_D, a^(0) (controller_theta), Gamma and the projection."""
+        cfg, ctrl, robot = self.cfg, self.cfg.controller, self.robot
+        if robot.base_parameters is None:
+            raise RdmInputError("controller.mode", f"slotine-li needs the regressor of robot {robot.name}", cfg.source)
+        p = len(robot.base_parameters.names)
+        gamma = np.broadcast_to(ctrl["gamma"], (p,)) if np.ndim(ctrl["gamma"]) == 0 else np.asarray(ctrl["gamma"])
+        if gamma.shape != (p,):
+            raise RdmInputError("controller.gamma", f"expected one value or {p} (the base parameters "
+                                                    f"{', '.join(robot.base_parameters.names)}), got {len(gamma)}", cfg.source)
+        a0 = controller_theta(robot, self.plant, ctrl["theta"], cfg.source)
+        lo, hi = parameter_bounds(robot, a0, ctrl["projection"])
+        self.theta0, self.bounds = a0, (lo, hi)
+        s.lam_x, s.kd = list(ctrl["lambda_x"]), list(ctrl["kd"])
+        s.adapt = int(np.any(gamma > 0))
+        # rt.c's arrays (kept alive here): Gamma, the bounds, a^ (updated in place), the regressor's workspace
+        self.slotine = {"gamma": np.array(gamma, float), "a_lo": lo, "a_hi": hi, "a_hat": a0.copy(), "Y": np.zeros(self.n * p)}
+        for k, a in self.slotine.items():
+            setattr(s, k, double_ptr(self.core.ffi, a))
 
     def ptr(self, a):
         return double_ptr(self.core.ffi, a)

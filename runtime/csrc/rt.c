@@ -6,6 +6,7 @@
  * implementation of what the loop runs:
  *   TG            rt_tg_eval                          (5.2.1, A.2.2.1, Appendix C)
  *   AHIC + ERC    ahic_modified, ahic_original        (5.2.2-5.2.3, Table 5-2, Figures 5.1/5.22)
+ *   Slotine-Li    slotine_li (+ ca_reference of ca.c)  (4.3.3-4.3.4: self-motion-stable, adaptive AHIC; mode 3)
  *   RR + JLA + CA rr_solve (+ ca_jla_weight, ca_rows of ca.c), rt_chol_solve (5.2.4-5.2.7, 5.4.3, 2.4.4)
  *   joint PID     joint_pid, joint_reference              (Sec. 3.4, Appendix D; mode 2)
  *   LDPD          ldpd, joint_task_reference          (5.4.2.2, Fig 5.16; mode 4)
@@ -341,11 +342,11 @@ static void impedance_acceleration(const double *g, int o, const double *Fe, con
         acc[i] = (-Fe[i] + (1.0 - S[i]) * F[i] - B[i] * (v[i] - S[i] * vd[i]) - K[i] * S[i] * e[i]) / M[i] + S[i] * ad[i];
 }
 
-/* Modified AHIC (Figure 5.22, Table 5-2): integrate the target trajectory X^t over the measured period
- * with the previous step's target acceleration (trapezoidal on position, the rotation by the exponential
- * of the mean angular velocity), evaluate the impedance law at X^t, then the error reference controller
- *   Xdd^r = Xdd^t + Kv (Xd^t - Xd) + Kp (X^t - X)   (orientation: Kp vect(R^t R^T)). */
-static void ahic_modified(rt_sim *s, double dt, const task_state *x, const desired_motion *d, double *Ar, double *Or)
+/* The target trajectory X^t of the modified AHIC (Table 5-2), also the ACT of the Slotine-Li AHIC
+ * (4.3.10-4.3.11): integrated over the measured period with the previous step's target acceleration
+ * (trapezoidal on position, the rotation by the exponential of the mean angular velocity), then the
+ * impedance law evaluated at X^t with the measured force gives the next target acceleration. */
+static void target_advance(rt_sim *s, double dt, const task_state *x, const desired_motion *d)
 {
     double ep[3], eo[3];
     int i;
@@ -368,6 +369,15 @@ static void ahic_modified(rt_sim *s, double dt, const task_state *x, const desir
     rt_orient_err(s->Rt, d->Rd, eo);
     impedance_acceleration(d->seg, 0, x->Fe, s->Vt, d->tg + TG_V, ep, d->tg + TG_A, s->At);
     impedance_acceleration(d->seg, 3, x->Ne, s->Wt, d->wd, eo, d->wdd, s->Wdt);
+}
+
+/* Modified AHIC (Figure 5.22, Table 5-2): the target trajectory X^t (target_advance), then the error
+ * reference controller  Xdd^r = Xdd^t + Kv (Xd^t - Xd) + Kp (X^t - X)   (orientation: Kp vect(R^t R^T)). */
+static void ahic_modified(rt_sim *s, double dt, const task_state *x, const desired_motion *d, double *Ar, double *Or)
+{
+    double eo[3];
+    int i;
+    target_advance(s, dt, x, d);
     rt_orient_err(s->Rt, x->Rct, eo);
     for (i = 0; i < 3; i++) {
         Ar[i] = s->At[i] + s->kv[i] * (s->Vt[i] - x->V[i]) + s->kp[i] * (s->Pt[i] - x->P[i]);
@@ -444,15 +454,88 @@ static int rr_solve(const rt_sim *s, double t, const task_state *x, const double
 /* ID, the linearising inner loop: tau = InvDyn(q, qd, qdd^t, F^) (5.2.13, 5.2.14), plus the friction
  * compensation f^(qd) = fc_scale (Fc sgn(qd) + Fv qd) (5.2.15; fc_scale 1.3: the over-estimate of
  * Fig 5.18), sgn linear inside the dead band |qd| < fc_vdead. */
-static void inverse_dynamics(const rt_sim *s, const double *qm, const double *qdm, const double *qdd,
-                             const double *fb, double *tau)
+static void friction_compensation(const rt_sim *s, const double *qdm, double *tau)
 {
     int i;
-    RT_inverse_dynamics(qm, qdm, qdd, fb, tau);
     if (s->friccomp)
         for (i = 0; i < N; i++)
             tau[i] += s->fc_scale * (s->fc_coul[i] * (fabs(qdm[i]) > s->fc_vdead ? sgn(qdm[i]) : qdm[i] / s->fc_vdead)
                                      + s->fc_visc[i] * qdm[i]);
+}
+
+static void inverse_dynamics(const rt_sim *s, const double *qm, const double *qdm, const double *qdd,
+                             const double *fb, double *tau)
+{
+    RT_inverse_dynamics(qm, qdm, qdd, fb, tau);
+    friction_compensation(s, qdm, tau);
+}
+
+/* The Slotine-Li AHIC (mode 3; 4.3.3-4.3.4, THESIS-SPEC C.4, C.5), all vectors of the task in {C} until
+ * the reference goes to ca_reference in base axes:
+ *   ACT X^t by target_advance (4.3.10-4.3.11, the modified AHIC's integrator and impedance law);
+ *   Xd^r = Xd^t - Lambda_p (X - X^t),  Xdd^r = Xdd^t - Lambda_p (Xd - Xd^t)                     (4.3.12)
+ *   w^r = w^t + Lambda_o e_o,  wd^r = wd^t + Lambda_o d/dt e_o,  e_o = vect(E), E = R^t R^T, with
+ *   Edot = [w^t]x E - E [w]x (the ahic_modified orientation error; rotations and rates in {C});
+ *   qd_r, qdd_r = ca_reference (2.3.19 and its derivative 4.3.4; the subtask flags of the segment zero
+ *   W_P / W_O), s = qd - qd_r (4.3.13);
+ *   tau = Y(q, qd, qd_r, qdd_r) a^ - K_D s + J^T F^ + f^(qd)          (4.3.14 / 4.3.16, F^ the measured
+ *   wrench BY the robot, THESIS-SPEC 0.5: the sign of inverse_dynamics' external wrench);
+ *   adapt: a^ += dt (-Gamma Y^T s) (4.3.19, explicit Euler at the controller rate), then a^_k clamped to
+ *   [a_lo_k, a_hi_k] (the projection).
+ * Returns 0, or -2 if ca_reference failed (message in s->ca->msg). */
+static int slotine_li(rt_sim *s, double t, double dt, const task_state *x, const desired_motion *d,
+                      const double *qm, const double *qdm, double *tau)
+{
+    double E[9], Ed[9], eo[3], eod[3], v[6], a[6], xr[6], ar[6], *Y = s->Y;
+    int i, j, k;
+    target_advance(s, dt, x, d);
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            E[3 * i + j] = s->Rt[3 * i] * x->Rct[3 * j] + s->Rt[3 * i + 1] * x->Rct[3 * j + 1] + s->Rt[3 * i + 2] * x->Rct[3 * j + 2];
+    for (i = 0; i < 3; i++)                  /* Edot = [w^t]x E - E [w]x, column by column */
+        for (j = 0; j < 3; j++) {
+            int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+            Ed[3 * i + j] = s->Wt[i1] * E[3 * i2 + j] - s->Wt[i2] * E[3 * i1 + j]
+                            - (E[3 * i + j1] * x->w[j2] - E[3 * i + j2] * x->w[j1]);
+        }
+    eo[0] = 0.5 * (E[7] - E[5]);
+    eo[1] = 0.5 * (E[2] - E[6]);
+    eo[2] = 0.5 * (E[3] - E[1]);
+    eod[0] = 0.5 * (Ed[7] - Ed[5]);
+    eod[1] = 0.5 * (Ed[2] - Ed[6]);
+    eod[2] = 0.5 * (Ed[3] - Ed[1]);
+    for (i = 0; i < 3; i++) {
+        v[i] = s->Vt[i] - s->lam_x[i] * (x->P[i] - s->Pt[i]);
+        a[i] = s->At[i] - s->lam_x[i] * (x->V[i] - s->Vt[i]);
+        v[3 + i] = s->Wt[i] + s->lam_x[3 + i] * eo[i];
+        a[3 + i] = s->Wdt[i] + s->lam_x[3 + i] * eod[i];
+    }
+    mv3(s->RC, v, xr);
+    mv3(s->RC, v + 3, xr + 3);
+    mv3(s->RC, a, ar);
+    mv3(s->RC, a + 3, ar + 3);
+    for (i = 0; i < 3; i++) {
+        s->ca->wp[i] = d->seg[SG_PF] > 0.5 ? s->wp[i] : 0.0;
+        s->ca->wo[i] = d->seg[SG_OF] > 0.5 ? s->wo[i] : 0.0;
+    }
+    if (ca_reference(s->ca, t, qm, qdm, xr, ar, s->c_qd_r, s->c_qdd) != 0) return -2;
+    for (i = 0; i < N; i++) s->c_s[i] = qdm[i] - s->c_qd_r[i];
+    RT_regressor(qm, qdm, s->c_qd_r, s->c_qdd, Y);
+    for (i = 0; i < N; i++) {
+        double ti = -s->kd[i] * s->c_s[i];
+        for (k = 0; k < RT_P; k++) ti += Y[i * RT_P + k] * s->a_hat[k];
+        for (k = 0; k < 6; k++) ti += x->J[k * N + i] * x->fb[k];
+        tau[i] = ti;
+    }
+    friction_compensation(s, qdm, tau);
+    if (s->adapt && dt > 0.0)
+        for (k = 0; k < RT_P; k++) {
+            double g = 0.0, ak;
+            for (i = 0; i < N; i++) g += Y[i * RT_P + k] * s->c_s[i];
+            ak = s->a_hat[k] - dt * s->gamma[k] * g;
+            s->a_hat[k] = ak < s->a_lo[k] ? s->a_lo[k] : (ak > s->a_hi[k] ? s->a_hi[k] : ak);
+        }
+    return 0;
 }
 
 /* The LDPD joint reference at t (mode 4): the segment of the joint task that started last (the first
@@ -544,7 +627,8 @@ static void joint_pid(rt_sim *s, double t, double dt, const double *qm, const do
 /* One control period. t: time [s]; dt: measured period since the previous call (E.2.1; <= 0 or
  * non-finite is treated as 0, i.e. the integrators hold); qm, qdm: measured joint angles and rates;
  * wt: measured wrench [f; n] exerted by the robot on the environment, tool axes {T}.
- * Modes 0/1: the AHIC; mode 2: the joint PID, mode 4: LDPD (their desired pose logged is that of q_ref).
+ * Modes 0/1: the AHIC; mode 3: the Slotine-Li AHIC; mode 2: the joint PID, mode 4: LDPD (their desired
+ * pose logged is that of q_ref).
  * Writes the torque command and returns 0, -1 if the RR matrix is not positive definite, or -2 if the
  * collision rows failed (rr_solve). */
 int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double *qdm, const double *wt, double *tau)
@@ -580,14 +664,19 @@ int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double 
         s->c_seg = 0;
     } else {
         tg_desired(s, t, &d);
-        if (s->mode == 1)
-            ahic_modified(s, dt, &x, &d, Ar, Or);
-        else
-            ahic_original(s, &x, &d, Ar, Or);
-        rc = rr_solve(s, t, &x, d.seg, qm, qdm, Ar, Or, qdd);
-        if (rc != 0) return rc;
-        inverse_dynamics(s, qm, qdm, qdd, x.fb, tau);
-        memcpy(s->c_qdd, qdd, sizeof s->c_qdd);
+        if (s->mode == RT_SLOTINE_LI) {
+            rc = slotine_li(s, t, dt, &x, &d, qm, qdm, tau);
+            if (rc != 0) return rc;
+        } else {
+            if (s->mode == RT_MODIFIED)
+                ahic_modified(s, dt, &x, &d, Ar, Or);
+            else
+                ahic_original(s, &x, &d, Ar, Or);
+            rc = rr_solve(s, t, &x, d.seg, qm, qdm, Ar, Or, qdd);
+            if (rc != 0) return rc;
+            inverse_dynamics(s, qm, qdm, qdd, x.fb, tau);
+            memcpy(s->c_qdd, qdd, sizeof s->c_qdd);
+        }
         memcpy(s->c_qref, qm, sizeof s->c_qref);
         memcpy(s->c_qd_d, qdm, sizeof s->c_qd_d);
         memcpy(s->c_Pd, d.tg + TG_P, sizeof s->c_Pd);
@@ -996,12 +1085,12 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
             row[LG_tau + i] = s->tau_app[i];
             row[LG_qdd_t + i] = s->c_qdd[i];
             row[LG_q_ref + i] = s->c_qref[i];
-            row[LG_qd_r + i] = 0.0;
-            row[LG_s + i] = 0.0;
+            row[LG_qd_r + i] = s->c_qd_r[i];
+            row[LG_s + i] = s->c_s[i];
             row[LG_q_d + i] = s->c_qref[i];
             row[LG_qd_d + i] = s->c_qd_d[i];
         }
-        for (i = 0; i < RT_P; i++) row[LG_a_hat + i] = 0.0;
+        for (i = 0; i < RT_P; i++) row[LG_a_hat + i] = s->mode == RT_SLOTINE_LI ? s->a_hat[i] : 0.0;
         for (i = 0; i < 3; i++) {
             row[LG_P + i] = P[i];
             row[LG_Pd + i] = s->c_Pd[i];

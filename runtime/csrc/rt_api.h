@@ -119,11 +119,19 @@ typedef struct rt_sim {
     int njseg;
     const double *jseg;
     double ld_kp[RT_N], ld_kv[RT_N];
-    /* controller state: target trajectory X^t (modified AHIC, Table 5-2) */
+    /* Slotine-Li AHIC (mode 3, 4.3.12-4.3.19): Lambda [position, orientation] (4.3.12), K_D (4.3.14),
+     * the reference by configuration control (ca_reference of `ca`, required in this mode), the
+     * adaptation (adapt 1, 4.3.19) a^-dot = -Gamma Y^T s with Gamma = diag(gamma), each a^_k projected
+     * onto [a_lo_k, a_hi_k]; a_hat: the parameter estimates (fixed when adapt is 0). The caller's
+     * arrays of RT_P doubles (Y: RT_N x RT_P, the regressor's workspace). */
+    double lam_x[6], kd[RT_N];
+    int adapt;
+    double *gamma, *a_lo, *a_hi, *a_hat, *Y;
+    /* controller state: target trajectory X^t (modified AHIC, Table 5-2; the ACT of mode 3, 4.3.10) */
     int c_init;
     double Pt[3], Vt[3], At[3], Rt[9], Wt[3], Wdt[3];
     /* controller outputs of the last step */
-    double c_tau[RT_N], c_qdd[RT_N], c_qref[RT_N], c_qd_d[RT_N];
+    double c_tau[RT_N], c_qdd[RT_N], c_qref[RT_N], c_qd_d[RT_N], c_qd_r[RT_N], c_s[RT_N];
     double c_P[3], c_Pd[3], c_Rd[9], c_F[6];
     int c_seg;
     long c_steps, c_dt_clamped;
