@@ -1,6 +1,7 @@
 # The 3R planar arm of the Chapter 4 simulations (thesis Section 4.3.2.3, Figure 4.6; THESIS-SPEC C.3):
 # robots/planar3.yaml (the Chapter 2 arm: l = 0.75/0.75/0.5 m, the same chosen aluminium-bar inertia,
-# vertical plane, gravity -y0, the same collision capsules) with the joint limits of Chapter 4.
+# vertical plane, gravity -y0) with the joint limits of Chapter 4 and collision capsules of radius
+# 50 mm (the bars' full 50 mm width; the Chapter 4 obstacle set-ups are placed for these).
 # Chapter 4 gives no limits except q3,min = -80 deg for JLA in S4-1, and its S4-1 run without JLA
 # takes q3 below -100 deg (THESIS-SPEC C.6), past the Chapter 2 limit of -75 deg, so the Chapter 2
 # limits cannot be the plant's hard limits here. Chosen: q3 in [-120, 120] deg (hard limits of the
