@@ -46,18 +46,11 @@ def chain_arguments(p: argparse.ArgumentParser, required: bool = False):
 
 
 def _robot(a):
-    """The RobotModel (a URDF's chain, with --tip) or the resolved description path of `a.robot`."""
-    from pathlib import Path
+    """The RobotModel of a URDF's chain (with --tip) or the resolved description path of `a.robot`."""
     from .loader import resolve_robot
-    if Path(a.robot).suffix.lower() == ".urdf":
-        from .urdf import model
-        if not a.tip:
-            raise RdmInputError("tip", "a URDF needs --tip LINK (the link whose frame is the tool frame)", a.robot)
-        return model(a.robot, a.tip, a.base)
-    if a.tip or a.base:
-        raise RdmInputError("tip" if a.tip else "base", "--tip and --base select a URDF's chain; "
-                                                       f"{a.robot} is not a .urdf file")
-    return resolve_robot(a.robot)
+    from .urdf import resolve
+    robot = resolve(a.robot, a.tip, a.base)
+    return robot if robot is not a.robot else resolve_robot(robot)
 
 
 def _check_arguments(p):

@@ -462,10 +462,28 @@ def robot_data(u: Urdf, tip: str, base: str | None = None, name: str | None = No
     return data
 
 
-def model(path, tip: str, base: str | None = None, name: str | None = None) -> RobotModel:
+def model(path, tip: str | None, base: str | None = None, name: str | None = None) -> RobotModel:
     """The RobotModel of a URDF's chain base -> tip (`robot_data`)."""
+    if not tip:
+        raise RdmInputError("tip", "a URDF needs a tip link (--tip LINK, tip=LINK): its frame is the tool frame",
+                            str(path))
     u = read(path)
     return parse(robot_data(u, tip, base, name), u.source)
+
+
+def is_urdf(robot) -> bool:
+    return isinstance(robot, (str, os.PathLike)) and Path(robot).suffix.lower() == ".urdf"
+
+
+def resolve(robot, tip: str | None = None, base: str | None = None):
+    """A .urdf path -> the RobotModel of its chain base -> tip; anything else unchanged (then --tip /
+    --base are errors: they select a URDF's chain). The hook of `rdm generate/check` and of
+    rdm.load(path, tip=..., base=...)."""
+    if is_urdf(robot):
+        return model(robot, tip, base)
+    if tip or base:
+        raise RdmInputError("tip" if tip else "base", f"tip and base select a URDF's chain; {robot} is not a .urdf file")
+    return robot
 
 
 def yaml_text(data: dict) -> str:

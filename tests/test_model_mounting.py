@@ -52,6 +52,14 @@ def test_mounted_against_pinocchio(name, tmp_path_factory):
     pm = pinocchio_mounted(model)
     pd = pm.createData()
     _compare(robot, lambda _: (pm, pd, pm.getFrameId("tool")))
+    # helper A's regressor on the mounted robot: Y theta = M qdd_r + C qd_r + G (Pinocchio, armature in M)
+    rng = np.random.default_rng(2)
+    q, qd, qd_r, qdd_r = (rng.normal(size=model.dof) for _ in range(4))
+    M = pin.crba(pm, pd, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    want = M @ qdd_r + pin.computeCoriolisMatrix(pm, pd, q, qd) @ qd_r + pin.computeGeneralizedGravity(pm, pd, q)
+    got = robot.regressor(q, qd, qd_r, qdd_r) @ robot.base_parameters.values
+    assert np.allclose(got, want, rtol=1e-9, atol=1e-9 * np.abs(want).max())
     # link frames in the world too
     q = np.linspace(-0.5, 0.7, model.dof)
     o, R = robot.link_frames(q)
