@@ -109,3 +109,46 @@ def test_compatibility_s4_4(runs):
     assert alpha2(phi - 2 * DEG) < alpha2(phi) > alpha2(phi + 2 * DEG)
     for entry in (off, on):
         _main_task_held(entry)
+
+
+def test_null_space_measure_against_the_planar_closed_form(runs):
+    """ch4.null_space's |N_e^T qd| (SVD of the active main-task rows) equals the planar closed form:
+    N_e = the cross product of the two rows of the tip's x-y Jacobian, normalised (THESIS-SPEC B.1)."""
+    from types import SimpleNamespace
+
+    from runtime.scenarios import HERE, ch4, load_robot
+    _, logs = runs("ch4-moca")
+    robot = load_robot(HERE / "robots" / "planar3_ch4.yaml")
+    L = {k: v[::200] for k, v in logs["moca_on"].items() if k in ("t", "q", "qd")}
+    rate = []
+    for q, qd in zip(L["q"], L["qd"]):
+        J = robot.jacobian(q)[:2]
+        n = np.cross(J[0], J[1])
+        rate.append(abs(n @ qd) / np.linalg.norm(n))
+    run = SimpleNamespace(log=L, t=L["t"], config=SimpleNamespace(
+        controller={"wp": np.array([1000.0, 1000.0, 0.0]), "wo": np.zeros(3)}))
+    _, series = ch4.null_space(robot, run)
+    assert max(rate) > 0.1
+    assert np.allclose(series["|N_e^T qd| [rad/s]"], rate, atol=1e-12)
+
+
+@pytest.mark.parametrize("text, field", [
+    ("measure: [joints, wobble]\n", "measure"),
+    ("measure: joints\n", "measure"),
+    ("robot: no-such-robot.yaml\n", "robot"),
+    ("robot: 7\n", "robot"),
+])
+def test_runner_keys_bad_input(tmp_path, text, field):
+    """A bad `measure:` or `robot:` is a one-line error naming the field, before anything is written."""
+    from rdm.errors import RdmInputError
+    from runtime.scenarios import HERE
+    src = (HERE / "ch4-jla.yaml").read_text()
+    src = "\n".join(l for l in src.splitlines() if not l.startswith(("measure:", "robot:", "task:")))
+    p = tmp_path / "bad.yaml"
+    p.write_text(src + f"\ntask: {HERE / 'ch4-slide.pptf'}\nrobot: {HERE / 'robots' / 'planar3_ch4.yaml'}\n"
+                 if field == "measure" else src + f"\ntask: {HERE / 'ch4-slide.pptf'}\n")
+    p.write_text(p.read_text() + text)
+    with pytest.raises(RdmInputError) as e:
+        run_scenario(str(p), out=tmp_path / "out", quiet=True)
+    assert field in e.value.field and "\n" not in str(e.value)
+    assert not (tmp_path / "out").exists()

@@ -236,7 +236,7 @@ def run_scenario(name: str, out=None, robot=None, quiet: bool = False, force: bo
                      if e["max_relative_deviation_from_ideal"] is not None else "")
                   + f"; final |qd| {e['final_joint_rate_norm']:.2e} rad/s")
         print(f"rdm: {scenario.name}: {summary['command_wall_time_s']:.2f} s in all; wrote {out}/ (summary.json, logs, "
-              f"{scenario.name}.png)")
+              f"{scenario.name}.png{f', {scenario.name}_measures.png' if measures else ''})")
     faults = [f"{scenario.name}/{res.name}: {res.fault}" for res in results if res.fault]
     if faults:
         raise RdmFault("; ".join(faults) + f" (log and summary in {out}/)")
