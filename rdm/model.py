@@ -24,7 +24,8 @@ Schema (every key is checked; unknown keys are errors)::
     interface: {...}                    # optional: see INTERFACE_KEYS
     force_sensor: {...}                 # optional: see SENSOR_KEYS
     collision: {...}                    # optional: primitives per body and self-collision pairs
-                                        #   (rdm/collision.py), lengths in units.length
+                                        #   (rdm/collision.py), lengths in units.length; a mounted
+                                        #   robot's base primitives are stored in the world
 
 Units (UNITS): `length` (m, mm, cm, in; default m) applies to dh.a, dh.d, tool.position and the limits
 of prismatic joints; `angle` (rad, deg; default rad) to dh.alpha, dh.theta, tool.rpy and the limits of
@@ -421,10 +422,21 @@ def parse(data, source: str = "<robot>") -> RobotModel:
     if data.get("force_sensor") is not None:
         sensor = rd.table(data["force_sensor"], ("force_sensor",), SENSOR_KEYS, ForceSensor)
     geometry = collision.parse(rd, data.get("collision"), [l.name for l in links], length)
+    if geometry is not None and (base_R != RobotModel.base_rotation or any(base_p)):
+        geometry = _mount_base_primitives(geometry, np.array(base_R), np.array(base_p))
     model = RobotModel(name, convention, links, gravity, tool_p, tool_R, tuple(map(float, base_p)), base_R, iface,
                        sensor, description, reference, tuple(units.items()), geometry)
     digest = hashlib.sha256(json.dumps(model.canonical(), sort_keys=True, default=repr).encode()).hexdigest()
     return dataclasses.replace(model, digest=digest)
+
+
+def _mount_base_primitives(geometry, R, p):
+    """The base body's collision primitives (written in frame {0}) in the world: the runtime places the
+    base body at the world frame, and every other body's frame is in the world already (a mounted robot's
+    link frames are world frames)."""
+    moved = tuple(dataclasses.replace(x, p0=tuple(map(float, R @ x.p0 + p)), p1=tuple(map(float, R @ x.p1 + p)))
+                  if x.body == "base" else x for x in geometry.primitives)
+    return dataclasses.replace(geometry, primitives=moved)
 
 
 def load_model(path) -> RobotModel:

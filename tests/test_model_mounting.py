@@ -102,3 +102,14 @@ def test_bad_base(base, field):
     with pytest.raises(rdm.errors.RdmInputError) as e:
         parse(data)
     assert field in str(e.value) and "\n" not in str(e.value)
+
+
+def test_base_collision_primitives_in_the_world():
+    """The base body's primitives (written in frame {0}) are stored in the world, where the runtime
+    places the base body; the links' stay in their own frames (whose poses are world poses)."""
+    model, floor = mounted("rediestro_ceiling"), load_model(robot_path("rediestro"))
+    R, p = np.array(model.base_rotation), np.array(model.base_position)
+    assert floor.collision.on("base")
+    for a, b in zip(model.collision.on("base"), floor.collision.on("base")):
+        assert np.allclose(a.p0, R @ b.p0 + p) and np.allclose(a.p1, R @ b.p1 + p) and a.radius == b.radius
+    assert model.collision.on("tool") == floor.collision.on("tool")
