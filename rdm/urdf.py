@@ -23,7 +23,9 @@ frame) the one that zeroes d and theta is taken. The tool frame is the tip link'
 Out (`export`): a URDF whose Pinocchio model has the description's kinematics and dynamics: a massless
 `world` root, a fixed joint carrying the mounting, one link per joint with its inertial data, a fixed
 `tool` link. URDF cannot carry rotor inertia: each joint's is written in an XML comment (Pinocchio's
-`model.armature`); motor friction becomes <dynamics damping friction>.
+`model.armature`); motor friction becomes <dynamics damping friction>; a revolute joint without finite
+limits is continuous; an effort or velocity limit the description does not give is written 0 (which
+`read` takes as "not given"); gravity is stated in a comment.
 """
 from __future__ import annotations
 
@@ -350,7 +352,9 @@ def _identifier(text: str, fallback: str) -> str:
     return s[:32].rstrip("_")
 
 
-def _pick_chain(u: Urdf, tip: str, base: str | None):
+def chain(u: Urdf, tip: str, base: str | None = None):
+    """(base link, every joint base -> tip, the moving ones) of the chain; one-line errors for an unknown
+    link, a tip not below the base, a floating or planar joint or a mimic joint on the chain."""
     source = u.source
     base = base or u.root
     for role, link in (("tip", tip), ("base", base)):
@@ -397,7 +401,7 @@ def _below(u: Urdf, base: str) -> dict:
 
 def robot_data(u: Urdf, tip: str, base: str | None = None, name: str | None = None) -> dict:
     """The robot description (plain data for rdm.model.parse, SI: m, rad, kg) of the chain base -> tip."""
-    base, path, moving = _pick_chain(u, tip, base)
+    base, path, moving = chain(u, tip, base)
     poses = _below(u, base)
     lines = [(poses[j.child][:3, 3], _unit(poses[j.child][:3, :3] @ j.axis)) for j in moving]
     F = _dh_frames([p for p, _ in lines], [z for _, z in lines], poses[moving[0].child][:3, 0])
@@ -499,7 +503,12 @@ def import_urdf(path, tip: str, out, base: str | None = None, name: str | None =
     u = read(path)
     data = robot_data(u, tip, base, name)
     m = parse(data, u.source)
-    text = yaml_text(data)
+    _write(out, yaml_text(data), "out")
+    return m
+
+
+def _write(out, text: str, option: str):
+    """Write `text` to `out` atomically (a temporary file renamed); an OSError names the option."""
     out = Path(out)
     tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
     try:
@@ -507,8 +516,7 @@ def import_urdf(path, tip: str, out, base: str | None = None, name: str | None =
         os.replace(tmp, out)
     except OSError as e:
         tmp.unlink(missing_ok=True)
-        raise RdmInputError("out", f"cannot write {out}: {e.strerror}") from None
-    return m
+        raise RdmInputError(option, f"cannot write {out}: {e.strerror}") from None
 
 
 # ----------------------------------------------------------------------------------- description -> URDF
@@ -597,11 +605,4 @@ def export(model: RobotModel) -> str:
 
 def write_urdf(model: RobotModel, out) -> None:
     """`rdm export --urdf OUT`: the URDF, written atomically."""
-    out = Path(out)
-    tmp = out.with_name(f".{out.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(export(model))
-        os.replace(tmp, out)
-    except OSError as e:
-        tmp.unlink(missing_ok=True)
-        raise RdmInputError("urdf", f"cannot write {out}: {e.strerror}") from None
+    _write(out, export(model), "urdf")

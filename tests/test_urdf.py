@@ -99,7 +99,7 @@ def test_published_arm_against_pinocchio(arm, out):
     path = ROOT / "robots" / file
     u = urdf.read(path)
     m = urdf.model(path, tip)
-    chain = [j for j in urdf._pick_chain(u, tip, None)[2]]
+    chain = urdf.chain(u, tip)[2]
     robot = rdm.load(m, out=out)
     pm = pin_reduced(path, {j.name for j in chain})
     compare(robot, pm, pm.getFrameId(tip, pin.FrameType.BODY))
@@ -286,7 +286,7 @@ def test_round_trip_urdf_yaml_urdf(out):
     pm = pin.buildModelFromUrdf(str(again))
     compare(robot, pm, pm.getFrameId("tool", pin.FrameType.BODY), seed=4)
     u = urdf.read(path)
-    orig = pin_reduced(path, {j.name for j in urdf._pick_chain(u, tip, None)[2]})
+    orig = pin_reduced(path, {j.name for j in urdf.chain(u, tip)[2]})
     rng = np.random.default_rng(8)
     d1, d2 = pm.createData(), orig.createData()
     for _ in range(3):
@@ -305,3 +305,12 @@ def test_cli_regressor_friction(tmp_path):
     assert r.returncode == 0, r.stderr
     theta = json.loads((tmp_path / "ur5" / "manifest.json").read_text())["base_parameters"]
     assert theta["friction"] and theta["names"][-12:] == [f"FV{j}" for j in range(1, 7)] + [f"FC{j}" for j in range(1, 7)]
+
+
+def test_unwritable_out(tmp_path):
+    """An --out in a missing folder: one line naming the option, exit 2, nothing written."""
+    for args, field in ((("import", "robots/ur5.urdf", "--tip", "tool0", "--out"), "out"), (("export", "planar3", "--urdf"), "urdf")):
+        target = tmp_path / "missing" / "x"
+        r = subprocess.run([sys.executable, "-m", "rdm", *args, str(target)], capture_output=True, text=True, cwd=ROOT)
+        assert r.returncode == 2 and f": {field}: cannot write" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+        assert not (tmp_path / "missing").exists()
