@@ -48,7 +48,7 @@ class Settings:
     - wp, wo (1, 1, 1): W_P, W_O diagonals (base axes); 0 switches a sub-task off (Fig 3.12).
     - kpp, kpo 10 1/s: K_pp, K_po of (3.3.10-3.3.11) (THESIS-SPEC §A.9's reproduction of S3-4).
     - wv_mode 'fixed' with wv 0.01 (§A.9: 0.001-0.01 reproduces q4 >= 80 deg and the conditioning);
-      'time-varying': W_v = (wv_c / sigma_min([J_P; J_O])) I capped at wv_max; wv_c 0.00337 = wv times
+      'time-varying': W_v = (wv_c / sigma_min) I, sigma_min of the active rows of [J_P; J_O], capped at wv_max; wv_c 0.00337 = wv times
       sigma_min at q_iso (0.337 in m/rad), wv_max 0.1 = 10 wv (§A.3 [R]).
     - jla False; jla_lower/jla_upper (n,) rad, None: the robot's joint limits; jla_buffer 5 deg and
       jla_w0 100 (the thesis' planar values, Sec. 2.4.1.5); jla_kc 10 1/s: Zdot_r,i = kc (q_m,i - q_i).
@@ -650,7 +650,7 @@ class ConfigurationControl:
         q, row = np.asarray(q, float), np.asarray(traj_row, float)
         P, R, Jm, _ = self.robot.pose_jacobian_jdot(q, np.zeros(self.n))
         JP, JO = Jm[:3], Jm[3:]
-        sv = np.linalg.svd(Jm, compute_uv=False)
+        sv = np.linalg.svd(Jm[[i for i, w in enumerate(s.wp + s.wo) if w > 0]], compute_uv=False)   # active rows
         wv = s.wv if s.wv_mode == "fixed" else min(s.wv_c / sv[-1], s.wv_max)
         Rd = row[CT_R:CT_R + 9].reshape(3, 3)
         ep = row[CT_P:CT_P + 3] - P
@@ -669,7 +669,7 @@ class ConfigurationControl:
                 wj, qm = self.jla_weight(i, q[i])
                 A[i, i] += wj
                 b[i] += wj * s.jla_kc * (qm - q[i])
-        return A, b, {"P": P, "ep": ep, "eo": eo, "wv": wv, "sigma_min": sv[-1], "cond": sv[0] / sv[-1],
+        return A, b, {"P": P, "ep": ep, "eo": eo, "wv": wv, "sigma_min": sv[-1], "cond": sv[0] / sv[-1] if sv[-1] > 0 else 1e300,
                       "Pr": Pr, "Or": Or, "wv_matrix": wv * np.eye(self.n), "tasks": tasks, **rows}
 
     def reference_step(self, t: float, q, traj_row) -> np.ndarray:

@@ -7,7 +7,10 @@ one scenario. Lengths are shown in mm, angles in degrees.
   the zero line, the self-collision minimum gap, position and orientation error norms, cond([J_P; J_O])
   and W_v (Figures 3.12-3.18 in one page);
 - `joints_plot`: the joint angles of every variant with the robot's limits and, where given, the
-  JLA limits;
+  JLA limits and the buffers inside the limits (Fig 2.9);
+- `margins_plot`: each joint's distance to its nearer limit over time, every variant;
+- `planar_snapshots`: for an arm moving in the base x-y plane (planar3), the links as segments at
+  evenly spaced instants with the tip's path and the desired path, one panel per variant (Figs 2.7-2.8);
 - `snapshots`: the arm's primitives and the obstacles with their SOI (translucent) at key instants
   (start, each variant's instant of minimum gap, end), one row per variant at the same instants (CA
   off above CA on for the H3 cases), one view angle and equal axis scales everywhere.
@@ -71,10 +74,11 @@ def gaps_plot(runs: dict, out: Path, title: str):
     return save(fig, out)
 
 
-def joints_plot(runs: dict, robot, out: Path, title: str, jla_limits=None, tracked=None):
+def joints_plot(runs: dict, robot, out: Path, title: str, jla_limits=None, tracked=None, buffer=None):
     """q_i(t) in degrees for every variant, the robot's joint limits (dashed) and the JLA limits
-    (`jla_limits` = (lower, upper) arrays in rad, dotted) where a variant used them; `tracked`
-    {variant: runtime.tracking.Tracked}: the measured angles of the PID-tracked arm (thin dashed)."""
+    (`jla_limits` = (lower, upper) arrays in rad, dotted) where a variant used them, with `buffer`
+    (rad) the buffer bands inside them (shaded); `tracked` {variant: runtime.tracking.Tracked}: the
+    measured angles of the PID-tracked arm (thin dashed)."""
     n = robot.dof
     rows = (n + 1) // 2
     fig, axes = plt.subplots(rows, 2, figsize=(11, 1.9 * rows + 1), sharex=True, layout="constrained",
@@ -95,9 +99,11 @@ def joints_plot(runs: dict, robot, out: Path, title: str, jla_limits=None, track
             if q.min() - span <= lim <= q.max() + span:
                 a.axhline(lim, color="k", ls="--", lw=0.9)
         if jla_limits is not None:
-            for lim in np.degrees([jla_limits[0][i], jla_limits[1][i]]):
+            for lim, side in zip(np.degrees([jla_limits[0][i], jla_limits[1][i]]), (1, -1)):
                 if q.min() - span <= lim <= q.max() + span:
                     a.axhline(lim, color="C3", ls=":", lw=1.2)
+                    if buffer:
+                        a.axhspan(lim, lim + side * np.degrees(buffer), color="C3", alpha=0.12, lw=0)
         a.set_ylabel(f"q{i + 1} [deg]")
         a.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7)
@@ -107,6 +113,73 @@ def joints_plot(runs: dict, robot, out: Path, title: str, jla_limits=None, track
         axes[-2, 1].set_xlabel("time [s]")
     for a in axes[-1]:
         a.set_xlabel("time [s]")
+    return save(fig, out)
+
+
+def joint_margins(q, lower, upper) -> np.ndarray:
+    """Each joint's distance to its nearer limit (same units as q; < 0 past it), per row of q."""
+    return np.minimum(q - np.asarray(lower), np.asarray(upper) - q)
+
+
+def margins_plot(runs: dict, robot, out: Path, title: str, buffer=None):
+    """Each joint's margin to its nearer robot limit (deg) over time for every variant; the zero
+    line (the limit) and, with `buffer` (rad), the buffer's edge."""
+    n = robot.dof
+    lower, upper = np.array(robot.model.lower), np.array(robot.model.upper)
+    fig, axes = plt.subplots(n, 1, figsize=(9, 1.8 * n + 1), sharex=True, layout="constrained", squeeze=False)
+    fig.suptitle(textwrap.fill(title, TITLE_WIDTH))
+    for i, a in enumerate(axes[:, 0]):
+        for v, (name, run) in enumerate(runs.items()):
+            a.plot(run.t, np.degrees(joint_margins(run.log["q"], lower, upper)[:, i]), color=f"C{v}", label=name)
+        a.axhline(0, color="k", lw=1)
+        if buffer:
+            a.axhline(np.degrees(buffer), color="C3", ls=":", lw=1.2, label="buffer edge")
+        a.set_ylabel(f"q{i + 1} margin [deg]")
+        a.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7, ncol=3)
+    axes[-1, 0].set_xlabel("time [s]")
+    return save(fig, out)
+
+
+def is_planar(robot, q, tol=1e-9) -> bool:
+    """True if at q every link frame lies in the base x-y plane with its z axis along the base z
+    (the arm moves in that plane: revolute joints about z)."""
+    o, R = robot.link_frames(np.asarray(q, float))
+    return bool(np.all(np.abs(o[:, 2]) < tol) and np.all(np.abs(np.abs(R[:, 2, 2]) - 1) < tol))
+
+
+def planar_snapshots(runs: dict, robot, out: Path, title: str, frames: int = 7):
+    """One panel per variant in the base x-y plane: the links (joint to joint to the tool point) at
+    `frames` evenly spaced instants (light to dark), the tip's path (solid) and the desired (dashed)."""
+    names = list(runs)
+    cols = min(len(names), 3)
+    rows = (len(names) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 4.4 * rows + 0.6), layout="constrained",
+                             squeeze=False)
+    fig.suptitle(textwrap.fill(title, TITLE_WIDTH + 20))
+    chains = {name: [np.vstack([np.zeros(3), robot.link_frames(run.log["q"][k])[0]])
+                     for k in np.linspace(0, len(run.t) - 1, frames).round().astype(int)] for name, run in runs.items()}
+    pts = np.vstack([c for cs in chains.values() for c in cs])
+    lo, hi = pts.min(0) - 0.15, pts.max(0) + 0.15
+    for a, name in zip(axes.ravel(), names):
+        run = runs[name]
+        idx = np.linspace(0, len(run.t) - 1, frames).round().astype(int)
+        for j, (k, pts) in enumerate(zip(idx, chains[name])):
+            shade = 0.25 + 0.75 * j / max(frames - 1, 1)
+            a.plot(pts[:, 0], pts[:, 1], "-o", color=ARM, alpha=shade, ms=3, lw=2,
+                   label=f"t = {run.t[k]:.1f} s" if j in (0, frames - 1) else None)
+        a.plot(run.log["P"][:, 0], run.log["P"][:, 1], color="k", lw=1, label="tip")
+        a.plot(run.log["Pd"][:, 0], run.log["Pd"][:, 1], color="C3", ls="--", lw=1, label="desired")
+        a.set_aspect("equal")
+        a.set_xlim(lo[0], hi[0])
+        a.set_ylim(lo[1], hi[1])
+        a.set_title(name, fontsize=9)
+        a.set_xlabel("x [m]")
+        a.set_ylabel("y [m]")
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    for a in axes.ravel()[len(names):]:
+        a.set_axis_off()
     return save(fig, out)
 
 

@@ -1101,7 +1101,8 @@ int ca_reference(ca_sim *c, double t, const double *q, const double *qd, const d
  *   b = J_P^T W_P (Pdot^d + K_pp (P^d - P)) + J_O^T W_O (w^d + K_po e_O) + sum_r J_c,r^T W_c,r Zdot_r
  *       + W_JLA jl_kc (q_m - q),
  * e_O = 1/2 sum_k r_k x r_k^d (columns of R and R^d); W_v = wv I, or (wv_c / sigma_min) I capped at
- * wv_max (§A.3) with sigma_min of [J_P; J_O]; W_JLA = the (2.4.4) weights, Zdot_r,i = jl_kc (q_m,i - q_i)
+ * wv_max (§A.3) with sigma_min the min(m, n)-th singular value of the m active rows of [J_P; J_O]
+ * (wp, wo > 0; all six on REDIESTRO's); W_JLA = the (2.4.4) weights, Zdot_r,i = jl_kc (q_m,i - q_i)
  * (§A.4 [R]); qdot = A^-1 b by Cholesky. */
 int ca_vel_step(ca_sim *c, double t, const double *q, const double *traj_row, double *qdot)
 {
@@ -1113,12 +1114,19 @@ int ca_vel_step(ca_sim *c, double t, const double *q, const double *traj_row, do
     place_frames(q, NULL, &f);
     P = f.o + 3 * N, R = f.R + 9 * N;
     main_jacobian(c, &f, J);
+    for (k = 0, nr = 0; k < 6; k++) {               /* conditioning of the active rows only */
+        if ((k < 3 ? c->wp[k] : c->wo[k - 3]) > 0.0) nr++;
+        else
+            for (i = 0; i < N; i++) J[k * N + i] = 0.0;
+    }
     ca_singular_values(J, sv);
-    c->sigma_min = sv[5];
-    c->cond = sv[5] > 0.0 ? sv[0] / sv[5] : CA_FAR;
+    main_jacobian(c, &f, J);
+    nr = nr < N ? nr : N;                           /* the rank of m active rows is at most min(m, n) */
+    c->sigma_min = nr > 0 ? sv[nr - 1] : 0.0;
+    c->cond = c->sigma_min > 0.0 ? sv[0] / c->sigma_min : CA_FAR;
     c->wv_now = c->wv;
     if (c->wv_mode == CA_WV_TIME_VARYING)
-        c->wv_now = sv[5] > 0.0 && c->wv_c / sv[5] < c->wv_max ? c->wv_c / sv[5] : c->wv_max;
+        c->wv_now = c->sigma_min > 0.0 && c->wv_c / c->sigma_min < c->wv_max ? c->wv_c / c->sigma_min : c->wv_max;
     nr = collision_rows(c, &f, t, 0, Jr, wr, zr);
     if (nr >= 0) nr = task_rows(c, &f, t, q, NULL, 0, nr, Jr, wr, zr);
     if (nr < 0) return -1;

@@ -39,8 +39,8 @@ enum ca_log_scalars {
     CL_gap_self,                /* minimum gap over the self pairs [m] (1e300 if none) */
     CL_n_active,                /* active collision rows */
     CL_n_overlap,               /* pairs with gap < 0 */
-    CL_cond,                    /* condition number of [J_P; J_O] */
-    CL_sigma_min,               /* its smallest singular value */
+    CL_cond,                    /* condition number of the active rows of [J_P; J_O] (wp, wo > 0) */
+    CL_sigma_min,               /* their smallest (min(m, n)-th) singular value */
     CL_wv,                      /* W_v diagonal value used */
     CL_opt_z,                   /* Z of the optimisation task (0 if off) */
     CL_opt_index,               /* its objective: psi (jla-p) or phi = alpha^2 (compatibility); 0 if off */

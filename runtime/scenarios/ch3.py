@@ -1,4 +1,5 @@
-"""The Chapter 3 experiments: scenario files of `kind: configuration-control` (ch3-*.yaml).
+"""The configuration-control experiments: scenario files of `kind: configuration-control` (Chapter 3's
+ch3-*.yaml on REDIESTRO, Chapter 2's planar ch2-jla.yaml).
 
 A kinematic simulation of the velocity-level configuration controller (runtime.avoidance, thesis
 3.3.7-3.3.11 with W_v, JLA, SOCA/MOCA and SCA rows) from an initial configuration along a straight-line
@@ -27,8 +28,10 @@ friction (runtime.tracking.track, Appendix D), as REDIESTRO ran the off-line tra
     variants:                              # name: overrides of initial, trajectory, settings,
       jla_off: {settings: {jla: false}}    #  obstacles, track, watch, thesis
 
-Outputs in DIR: summary.json ("runs": per variant the fields of the issue, plus extras), NAME.png
-(gaps, errors, cond/W_v), NAME_joints.png, NAME_snapshots.png, replay.html, log_<variant>.npz.
+Outputs in DIR: summary.json ("runs": per variant the fields of the issue, plus extras: each joint's
+minimum margin to its limits, the optimisation task's index at the start and end), NAME.png (gaps,
+errors, cond/W_v), NAME_joints.png (limits, JLA buffers), NAME_margins.png, NAME_snapshots.png (3-D, or
+the x-y plane for a planar arm: ch2-jla), replay.html, log_<variant>.npz.
 """
 from __future__ import annotations
 
@@ -54,7 +57,9 @@ TOP = {"scenario", "kind", "description", "initial", "trajectory", "settings", "
 OVERRIDABLE = {"initial", "trajectory", "settings", "obstacles", "track", "watch", "thesis"}
 DEG, MM = math.pi / 180.0, 1e-3
 UNIT_SUFFIXES = {"_deg": DEG, "_mm": MM}
-CHOICES = {"wv_mode": ("fixed", "time-varying"), "wc_mode": ("fixed", "colbaugh")}
+CHOICES = {"wv_mode": ("fixed", "time-varying"), "wc_mode": ("fixed", "colbaugh"),
+           "opt": ("none", "jla-p", "compatibility")}
+JOINT_VECTORS = ("opt_k", "angle_c")           # Settings fields of n numbers (default None)
 MAX_DURATION_S = 600.0             # 60 000 steps of 10 ms
 
 
@@ -168,6 +173,8 @@ def _settings(top: Fields, robot):
             kw[base] = st.string(key, default, CHOICES.get(base))
         elif base in ("jla_lower", "jla_upper"):
             kw[base] = _limits(st, key, robot, base, scale)
+        elif base in JOINT_VECTORS:
+            kw[base] = tuple(np.array(st.vector(key, robot.dof, broadcast=True)) * scale)
         elif np.ndim(default) == 0:
             kw[base] = st.number(key) * scale
         else:
@@ -225,7 +232,19 @@ def measured_gaps(cc, tracked) -> dict:
     return {**{f"tracked_{k}": v for k, v in fields.items()}, "tracked_steps": len(gap)}
 
 
-def summarise(v: Variant, run, tracked, dt) -> dict:
+def limit_fields(q, lower, upper) -> dict:
+    """summary.json's joint-limit fields of a joint trajectory q (rad): each joint's minimum margin to
+    its nearer limit (deg, < 0: past it), the smallest of them and its joint (1-based), the largest
+    violation (deg, 0 if none) and the final angles."""
+    from ..views import joint_margins
+    m = np.degrees(joint_margins(q, lower, upper).min(axis=0))
+    return {"joint_margin_min_deg": m.tolist(), "min_margin_deg": float(m.min()),
+            "min_margin_joint": int(np.argmin(m)) + 1, "limit_violation_deg": float(max(0.0, -m.min())),
+            "q_final_deg": np.degrees(q[-1]).tolist()}
+
+
+def summarise(v: Variant, run, tracked, dt, limits) -> dict:
+    """summary.json's entry of one variant; `limits` = the robot's (lower, upper) joint limits (rad)."""
     log = run.log
     k, entry = collision_fields(log["gap_min"], log["pair_min"], run.pairs)
     entry.update({"max_position_error_m": float(np.linalg.norm(log["ep"], axis=1).max()),
@@ -248,6 +267,12 @@ def summarise(v: Variant, run, tracked, dt) -> dict:
              if run.obstacles else 0,
              "self_collision_steps": int(np.count_nonzero(log["gap_self"] < 0)),
              "fault": run.fault})
+    entry.update(limit_fields(log["q"], *limits))
+    if v.settings.opt != "none":
+        entry.update({"opt_index_start": float(log["opt_index"][0]), "opt_index_end": float(log["opt_index"][-1]),
+                      "opt_z_end": float(log["opt_z"][-1])})
+    if v.settings.angle_c is not None:
+        entry["angle_z_end_deg"] = float(np.degrees(log["angle_z"][-1]))
     if v.watch:
         j = v.watch["joint"] - 1
         entry[f"q{j + 1}_reversals_s"] = reversals(run.t, log["qd"][:, j])
@@ -276,7 +301,8 @@ def simulate(sc: Ch3Scenario, robot):
         r = runs[v.name] = cc.run(v.q0, trajectory(robot, v, v.settings.dt))
         if v.track:
             tracks[v.name] = track(robot, r.t, r.log["q"], r.log["qd"])
-        entry = summary["runs"][v.name] = summarise(v, r, tracks.get(v.name), v.settings.dt)
+        entry = summary["runs"][v.name] = summarise(v, r, tracks.get(v.name), v.settings.dt,
+                                                    (robot.model.lower, robot.model.upper))
         if v.track:
             entry.update(measured_gaps(cc, tracks[v.name]))
     return runs, tracks, summary
@@ -300,10 +326,16 @@ def run_scenario(doc: yamlsafe.Document, out, robot, quiet: bool, started: float
                 arrays.update({"tracked_t": tr.t, "tracked_q": tr.q, "tracked_qd": tr.qd, "tracked_tau": tr.tau})
             write_atomic(out / f"log_{name}.npz", lambda f, a=arrays: np.savez_compressed(f, **a))
         views.gaps_plot(runs, out / f"{sc.name}.png", title)
-        jla = next((v.settings for v in sc.variants if v.settings.jla), None)
+        jla = next((v.settings for v in sc.variants if v.settings.jla or v.settings.opt == "jla-p"), None)
         views.joints_plot(runs, robot, out / f"{sc.name}_joints.png", title,
-                          (jla.jla_lower, jla.jla_upper) if jla is not None else None, tracks)
-        views.snapshots(runs, robot, out / f"{sc.name}_snapshots.png", title, place_primitives)
+                          (jla.jla_lower, jla.jla_upper) if jla is not None else None, tracks,
+                          jla.jla_buffer if jla is not None else None)
+        views.margins_plot(runs, robot, out / f"{sc.name}_margins.png", title,
+                           jla.jla_buffer if jla is not None else None)
+        if views.is_planar(robot, sc.variants[0].q0):
+            views.planar_snapshots(runs, robot, out / f"{sc.name}_snapshots.png", title)
+        else:
+            views.snapshots(runs, robot, out / f"{sc.name}_snapshots.png", title, place_primitives)
         replay.write_replay(out / "replay.html", robot, runs, title, place_primitives)
         write_summary(summary, out, started)
     except OSError as e:
@@ -315,12 +347,13 @@ def run_scenario(doc: yamlsafe.Document, out, robot, quiet: bool, started: float
                   f"{e['collision_steps']} collision steps, cond max {e['cond_max']:.0f}, "
                   f"max errors {1000 * e['max_position_error_m']:.1f} mm / "
                   f"{math.degrees(e['max_orientation_error_rad']):.2f} deg, "
-                  f"peak joint acceleration {e['peak_joint_accel']:.2f} rad/s^2"
+                  f"peak joint acceleration {e['peak_joint_accel']:.2f} rad/s^2; "
+                  f"min joint margin {e['min_margin_deg']:.1f} deg (q{e['min_margin_joint']})"
                   + (f"; PID-tracked: lag {e['pid_lag_s']:.3f} s (joint {e['pid_lag_joint']}), min distance "
                      f"{1000 * e['tracked_min_distance_m']:.1f} mm, {e['tracked_collision_steps']} collision steps"
                      if "pid_lag_s" in e else ""))
         print(f"rdm: {sc.name}: {summary['command_wall_time_s']:.2f} s in all; wrote {out}/ (summary.json, logs, "
-              f"{sc.name}.png, {sc.name}_joints.png, {sc.name}_snapshots.png, replay.html)")
+              f"{sc.name}.png, {sc.name}_joints.png, {sc.name}_margins.png, {sc.name}_snapshots.png, replay.html)")
     faults = [f"{sc.name}/{n}: {e['fault']}" for n, e in summary["runs"].items() if e.get("fault")]
     if faults:
         raise RdmFault("; ".join(faults) + f" (log and summary in {out}/)")
