@@ -239,8 +239,9 @@ class Simulation:
         s.RC = list(C.R.ravel())
         s.pC = list(C.p)
         # --- controller
-        if cfg.contact2 is not None:
-            raise RdmInputError("environment.contact2", "not in this loop yet", cfg.source)
+        if cfg.contact2 is not None and cfg.contact2.task is not None and ctrl["mode"] != "original":
+            raise RdmInputError("environment.contact2.task", f"the second contact's task is a row of the original "
+                                                             f"AHIC's RR (mode original), not of {ctrl['mode']}", cfg.source)
         s.mode = enum("rt_mode")[MODE_CODES[ctrl["mode"]]]
         if ctrl["mode"] != "ldpd":               # the ERC's [position, orientation] gains (LDPD's: per joint)
             s.kp, s.kv = list(ctrl["kp"]), list(ctrl["kv"])
@@ -261,12 +262,15 @@ class Simulation:
         s.jl_buf, s.jl_w0, s.jl_kp, s.jl_kv = jl["buffer"], jl["w0"], jl["kp"], jl["kv"]
         s.dt_max = ctrl["dt_max_s"]
         self.avoidance = None
-        if cfg.avoidance is not None or ctrl["mode"] == "slotine-li":
-            # collision rows (ca_rows, level 1) in the RR; slotine-li: the reference (ca_reference)
+        if cfg.avoidance is not None or ctrl["mode"] == "slotine-li" or cfg.contact2 is not None:
+            # collision rows (ca_rows, level 1) in the RR; slotine-li: the reference (ca_reference); the
+            # second contact's point kinematics (ca_point_kinematics)
             self.avoidance = ConfigurationControl(robot, self._ca_settings(), cfg.obstacles, cfg.source, cflags)
             s.ca = self.avoidance.c
         if ctrl["mode"] == "slotine-li":
             self._slotine(s)
+        if cfg.contact2 is not None:
+            self._contact2(s)
         if cfg.surface is not None:
             sf = cfg.surface
             pt, nn = (C.point_to_base(sf.point), C.to_base(sf.normal)) if cfg.surface_frame == "C" else (sf.point, sf.normal)
@@ -311,6 +315,19 @@ class Simulation:
         self.slotine = {"gamma": np.array(gamma, float), "a_lo": lo, "a_hi": hi, "a_hat": a0.copy(), "Y": np.zeros(self.n * p)}
         for k, a in self.slotine.items():
             setattr(s, k, double_ptr(self.core.ffi, a))
+
+    def _contact2(self, s):
+        """The second contact's fields of `s` (environment.contact2, base axes); Z^d of its task: the
+        point's distance to the plane at the initial configuration."""
+        c2 = self.cfg.contact2
+        sf = c2.surface
+        s.c2, s.c2_body, s.c2_p = 1, c2.body, list(c2.point)
+        s.c2_pt, s.c2_n, s.c2_k, s.c2_c = list(sf.point), list(sf.normal), sf.stiffness, sf.damping
+        if c2.task is not None:
+            tk = c2.task
+            p, *_ = self.avoidance.point_kinematics(self.cfg.q0, np.zeros(self.n), c2.body, c2.point)
+            s.c2_task, s.c2_sel, s.c2_m, s.c2_b, s.c2_kz = 1, float(tk["select"]), tk["m"], tk["b"], tk["k"]
+            s.c2_fd, s.c2_w, s.c2_zd = tk["force"], tk["weight"], float(sf.normal @ (p - sf.point))
 
     def ptr(self, a):
         return double_ptr(self.core.ffi, a)

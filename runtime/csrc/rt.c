@@ -330,6 +330,31 @@ static void tg_desired(const rt_sim *s, double t, desired_motion *d)
     RT_angle_axis_rates(d->tg + TG_K, d->tg + TG_KD, d->tg + TG_KDD, d->wd, d->wdd);
 }
 
+/* The second contact (S4-5): the point's position, velocity, linear Jacobian J (3 x N), Jdot qd (a) and
+ * its force F robot -> surface (base axes) from the plane spring/damper (no adhesion, no friction). */
+typedef struct { double p[3], v[3], J[3 * N], a[3], F[3]; } contact_point;
+
+static void second_contact(const rt_sim *s, const double *q, const double *qd, contact_point *c)
+{
+    double d = 0.0, vn = 0.0, fn;
+    int i;
+    ca_point_kinematics(s->ca, q, qd, s->c2_body, s->c2_p, c->p, c->v, c->J, c->a);
+    for (i = 0; i < 3; i++) {
+        d += (c->p[i] - s->c2_pt[i]) * s->c2_n[i];
+        vn += c->v[i] * s->c2_n[i];
+    }
+    fn = d < 0.0 ? -s->c2_k * d - s->c2_c * vn : 0.0;
+    if (fn < 0.0) fn = 0.0;
+    for (i = 0; i < 3; i++) c->F[i] = -fn * s->c2_n[i];
+}
+
+/* tau += J^T F of the second contact point (the plant's -J^T F, the controller's compensation 4.3.9) */
+static void add_point_force(const contact_point *c, double sign, double *tau)
+{
+    int i;
+    for (i = 0; i < N; i++) tau[i] += sign * (c->J[i] * c->F[0] + c->J[N + i] * c->F[1] + c->J[2 * N + i] * c->F[2]);
+}
+
 /* The impedance law (5.2.2)/(5.2.3) for one subspace of segment g (o = 0: position/force in {C},
  * o = 3: orientation/torque in {Ci}):
  *   Xdd^t = M^-1 (-F^e + (I - S) F^d - B (Xd - S Xd^d) - K S e) + S Xdd^d,   e = X - X^d (e_o). */
@@ -408,10 +433,12 @@ static void ahic_original(rt_sim *s, const task_state *x, const desired_motion *
  * inequality task with J_c = e_i (2.4.3), the cosine buffer weight (2.4.4, ca_jla_weight, the one of the
  * velocity-level configuration control) and Zdd_i^t = -Kv qd_i - Kp (q_i - q_m) (5.2.5); the active
  * collision rows of ca_rows (level 1: J_c qdd ~ target, 3.3.15, THESIS-SPEC A.7) as further additional
- * tasks, A += w_r J_r^T J_r, b += w_r J_r^T target_r; qdd^t = A^-1 b by Cholesky (5.2.6, 5.2.7).
+ * tasks, A += w_r J_r^T J_r, b += w_r J_r^T target_r; with c2 (mode 0 with contact2's task) the second
+ * contact's row J_c = n^T J_p, target Zdd^t - n^T Jdot_p qd (4.3.6b-4.3.7); qdd^t = A^-1 b by Cholesky
+ * (5.2.6, 5.2.7).
  * Returns 0, -1 if A is not positive definite, -2 if ca_rows failed (message in s->ca->msg). */
 static int rr_solve(const rt_sim *s, double t, const task_state *x, const double *g, const double *qm,
-                    const double *qdm, const double *Ar, const double *Or, double *qdd)
+                    const double *qdm, const double *Ar, const double *Or, const contact_point *c2, double *qdd)
 {
     double A[N * N], tmp[3], xp[3], xo[3], wpe[3], woe[3];
     int i;
@@ -446,6 +473,23 @@ static int rr_solve(const rt_sim *s, double t, const task_state *x, const double
                 qdd[i] += wj * z[r];
                 for (j = 0; j < N; j++) A[i * N + j] += wj * Jc[j];
             }
+        }
+    }
+    if (c2) {                /* the second contact's additional task (4.3.6b), one row along its normal */
+        double Jc[N], z = 0.0, zd = 0.0, bias = 0.0, fe = 0.0, zdd;
+        int j;
+        for (j = 0; j < N; j++) Jc[j] = s->c2_n[0] * c2->J[j] + s->c2_n[1] * c2->J[N + j] + s->c2_n[2] * c2->J[2 * N + j];
+        for (i = 0; i < 3; i++) {
+            z += s->c2_n[i] * (c2->p[i] - s->c2_pt[i]);
+            zd += s->c2_n[i] * c2->v[i];
+            bias += s->c2_n[i] * c2->a[i];
+            fe += s->c2_n[i] * s->F2[i];
+        }
+        zdd = -(s->c2_b * zd + s->c2_kz * s->c2_sel * (z - s->c2_zd) - (1.0 - s->c2_sel) * s->c2_fd + fe) / s->c2_m;
+        for (i = 0; i < N; i++) {
+            double wj = s->c2_w * Jc[i];
+            qdd[i] += wj * (zdd - bias);
+            for (j = 0; j < N; j++) A[i * N + j] += wj * Jc[j];
         }
     }
     return rt_chol_solve(A, N, qdd);
@@ -635,10 +679,15 @@ int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double 
 {
     task_state x;
     desired_motion d;
+    contact_point c2;
     double Ar[3], Or[3], qdd[N];
     int rc;
     dt = measured_period(s, dt);
     measured_task_state(s, qm, qdm, wt, &x);
+    if (s->c2) {
+        second_contact(s, qm, qdm, &c2);
+        memcpy(c2.F, s->F2, sizeof c2.F);          /* the measured force, not the model's */
+    }
     if (!s->c_init) {            /* the target trajectory starts at the measured pose, at rest */
         memcpy(s->Pt, x.P, sizeof s->Pt);
         memcpy(s->Vt, x.V, sizeof s->Vt);
@@ -667,14 +716,16 @@ int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double 
         if (s->mode == RT_SLOTINE_LI) {
             rc = slotine_li(s, t, dt, &x, &d, qm, qdm, tau);
             if (rc != 0) return rc;
+            if (s->c2) add_point_force(&c2, 1.0, tau);                 /* -J_c1^T F_z of 4.3.16 */
         } else {
             if (s->mode == RT_MODIFIED)
                 ahic_modified(s, dt, &x, &d, Ar, Or);
             else
                 ahic_original(s, &x, &d, Ar, Or);
-            rc = rr_solve(s, t, &x, d.seg, qm, qdm, Ar, Or, qdd);
+            rc = rr_solve(s, t, &x, d.seg, qm, qdm, Ar, Or, s->c2 && s->c2_task ? &c2 : NULL, qdd);
             if (rc != 0) return rc;
             inverse_dynamics(s, qm, qdm, qdd, x.fb, tau);
+            if (s->c2) add_point_force(&c2, 1.0, tau);                 /* -J_c1^T F_z of 4.3.9 */
             memcpy(s->c_qdd, qdd, sizeof s->c_qdd);
         }
         memcpy(s->c_qref, qm, sizeof s->c_qref);
@@ -790,6 +841,11 @@ void rt_plant_accel(rt_sim *s, double t, const double *q, double *qd, const doub
     tool_state(s, t, q, qd, p, R, J, Fb);
     RT_bias_forces(q, qd, Fb, h);
     RT_mass_matrix(q, M);
+    if (s->c2) {
+        contact_point c;
+        second_contact(s, q, qd, &c);
+        add_point_force(&c, 1.0, h);
+    }
     for (i = 0; i < N; i++) {
         rhs[i] = tau[i] - h[i];
         if (s->friction && !s->stuck[i]) {
@@ -964,6 +1020,11 @@ void rt_measure(rt_sim *s, double t, double *qm, double *qdm, double *wt)
     if (dt > 0.0) s->tm_prev = t;
     tool_state(s, t, s->q, s->qd, p, R, J, Fb);
     memcpy(s->Fb, Fb, sizeof Fb);
+    if (s->c2) {             /* the second contact's force, measured exactly (no sensor model given) */
+        contact_point c;
+        second_contact(s, s->q, s->qd, &c);
+        memcpy(s->F2, c.F, sizeof s->F2);
+    }
     mtv3(R, Fb, Ft);
     mtv3(R, Fb + 3, Ft + 3);
     sensor_advance(s, t, Ft);
@@ -1098,7 +1159,7 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
             row[LG_eo + i] = eo[i];
             row[LG_F + i] = Fc[i];
             row[LG_Fm + i] = s->c_F[i];
-            row[LG_F2 + i] = 0.0;
+            row[LG_F2 + i] = s->c2 ? s->F2[i] : 0.0;
         }
         if (s->fault) return k + 1;
     }

@@ -150,6 +150,15 @@ typedef struct rt_sim {
     int surface;
     double s_pt[3], s_n[3], s_k, s_c, s_mu, s_vreg;
     double x_t0, x_t1, x_f[3];
+    /* second contact (S4-5, 4.3.5b-4.3.9): the point c2_p (axes of link c2_body, 1..n; its kinematics by
+     * ca_point_kinematics of `ca`, required then) on the plane (c2_pt, unit normal c2_n out of it,
+     * stiffness c2_k, damping c2_c; no friction); F2 its force robot -> surface (base axes) at the last
+     * measurement. c2_task 1: the additional task Z = c2_n^T (p - c2_pt) in the RR of mode 0,
+     * Zdd^t = S Zdd^d - (B (Zd - S Zd^d) + K S (Z - Z^d) - (1 - S) F^d + F^e) / M (4.3.6b), Z^d = c2_zd at
+     * rest, S = c2_sel, M, B, K = c2_m, c2_b, c2_kz, F^d = c2_fd, F^e = c2_n^T F2, weight c2_w. */
+    int c2, c2_body, c2_task;
+    double c2_p[3], c2_pt[3], c2_n[3], c2_k, c2_c, c2_m, c2_b, c2_kz, c2_fd, c2_sel, c2_w, c2_zd;
+    double F2[3];
     /* plant state */
     double t, q[RT_N], qd[RT_N], tau_app[RT_N], qdd_cmd[RT_N];
     int stuck[RT_N];
