@@ -46,6 +46,7 @@ def pools(model, seed: int = 1) -> dict:
         "K": _aa_pool(rng, POOL), "Kd": rng.uniform(-1, 1, (POOL, 3)), "Kdd": rng.uniform(-1, 1, (POOL, 3)),
         "w_p": rng.uniform(0.1, 2.0, (POOL, 3)), "w_o": rng.uniform(0.1, 2.0, (POOL, 3)),
         "x_p": rng.uniform(-1, 1, (POOL, 3)), "x_o": rng.uniform(-1, 1, (POOL, 3)),
+        "qd_r": rng.uniform(-2.0, 2.0, (POOL, n)), "qdd_r": rng.uniform(-5.0, 5.0, (POOL, n)),
     }
 
 

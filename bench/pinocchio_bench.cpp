@@ -1,8 +1,9 @@
 // pinocchio_bench.cpp -- Pinocchio's C++ algorithms on the robot described in a text file written
 // by bench/pinmodel.py, timed with the same loop (timing.h) and the same input pools as the C harness.
 //
-//   pinocchio_bench MODEL check STATE        print rnea, crba, nle, g, aba, C, J, pose, J-dot q-dot at
-//                                            the state in STATE (lines: q, qd, qdd, tau)
+//   pinocchio_bench MODEL check STATE        print rnea, crba, nle, g, aba, C, J, pose, J-dot q-dot, the
+//                                            joint torque regressor and the dynamic parameters it is
+//                                            over, at the state in STATE (lines: q, qd, qdd, tau)
 //   pinocchio_bench MODEL time POOLDIR [repeats] [target_us] [function]
 //
 // MODEL (whitespace separated):
@@ -17,6 +18,7 @@
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/regressor.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
 #include <fstream>
@@ -142,6 +144,11 @@ int main(int argc, char **argv)
         Eigen::Matrix<double, 6, 1> av;
         av << acc.linear(), acc.angular();
         print("jdot_qd", av.transpose());
+        print("regressor", pin::computeJointTorqueRegressor(model, data, q, v, a));
+        Eigen::VectorXd pi(10 * n);
+        for (int i = 0; i < n; ++i) pi.segment<10>(10 * i) = model.inertias[i + 1].toDynamicParameters();
+        print("dynamic_parameters", pi.transpose());
+        print("armature", model.armature.transpose());
         return 0;
     }
     if (mode != "time") fail("mode must be check or time");
@@ -177,5 +184,7 @@ int main(int argc, char **argv)
     BENCH("pinocchio", "fk_frame", (pin::forwardKinematics(model, data, QK), pin::updateFramePlacement(model, data, tool)),
           data.oMf[tool].translation()[0]);
     BENCH("pinocchio", "computeCoriolisMatrix", pin::computeCoriolisMatrix(model, data, QK, VK), data.C(0, n - 1));
+    BENCH("pinocchio", "computeJointTorqueRegressor", pin::computeJointTorqueRegressor(model, data, QK, VK, AK),
+          data.jointTorqueRegressor(0, 10 * n - 1));
     return 0;
 }

@@ -25,6 +25,8 @@ NAMES = {  # rdm function -> (Pinocchio timing name, what it runs)
     "jacobian": ("computeFrameJacobian", "computeFrameJacobian(q, tool, LOCAL_WORLD_ALIGNED)"),
     "forward_kinematics": ("fk_frame", "forwardKinematics(q) + updateFramePlacement(tool)"),
     "coriolis_matrix": ("computeCoriolisMatrix", "computeCoriolisMatrix(q, v)"),
+    "regressor": ("computeJointTorqueRegressor", "computeJointTorqueRegressor(q, v, a): n x 10n over the "
+                  "standard parameters, the RNEA's C (qd_r = qd), no armature"),
 }
 
 
@@ -81,6 +83,9 @@ def check(exe: Path, model, model_file: Path, robot, seed: int = 5) -> dict:
         "computeFrameJacobian vs jacobian": (out["jacobian"], robot.jacobian(q).ravel()),
         "frame placement vs pose": (np.r_[out["p"], out["R"]], np.r_[p, R.ravel()]),
         "classical acceleration vs J-dot q-dot": (out["jdot_qd"], a),
+        "computeJointTorqueRegressor x parameters + armature qdd vs inverse_dynamics":
+            (out["regressor"].reshape(n, -1) @ out["dynamic_parameters"] + out["armature"] * qdd,
+             robot.inverse_dynamics(q, qd, qdd)),
     }
     return {k: float(np.max(np.abs(x - y)) / max(1.0, float(np.max(np.abs(y))))) for k, (x, y) in pairs.items()}
 
@@ -107,7 +112,8 @@ class NumericRobot:
         ins = spec.inputs(self.n)
         vals = [list(map(float, a)) for a in args] + [[0.0] * p.size for p in ins[len(args):]]
         out = derive(spec, self.ch, NumericBackend(vals))
-        res = tuple(np.array(out[p.name]) for p in spec.outputs(self.n))
+        p = len(spec.parameters(self.ch).names) if spec.per_parameter else None
+        res = tuple(np.array(out[port.name]) for port in spec.out_ports(self.n, p))
         return res[0] if len(res) == 1 else res
 
     def __getattr__(self, name):

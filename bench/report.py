@@ -22,13 +22,14 @@ OPS_ROWS = [(label, f, thesis_total(f), thesis_text(f), target) for label, f, ta
     ("angle-axis → ω, ω̇", "angle_axis_rates", 175),
     ("redundancy-resolution products", "rr_products", 300),
 )]
-OTHER_OPS = ("forward_kinematics", "jacobian", "jacobian_dot_qd", "coriolis_matrix", "forward_dynamics")
+OTHER_OPS = ("forward_kinematics", "jacobian", "jacobian_dot_qd", "coriolis_matrix", "forward_dynamics", "regressor")
 # (rdm function, Pinocchio timing name, target ratio Pinocchio / rdm)
 TIME_ROWS = [
     ("inverse_dynamics", "rnea", 6), ("mass_matrix", "crba", 4), ("bias_forces", "nonLinearEffects", 6),
     ("gravity", "computeGeneralizedGravity", 6), ("pose_jacobian_jdot", "fk_acc_jacobians", 6),
     ("forward_dynamics", "aba", 5), ("jacobian", "computeFrameJacobian", 4),
     ("forward_kinematics", "fk_frame", None), ("coriolis_matrix", "computeCoriolisMatrix", None),
+    ("regressor", "computeJointTorqueRegressor", 3),
 ]
 E2 = [("RR (redundancy resolution)", "rr_products", 4.4), ("FK (pose, Jacobian, J̇q̇)", "pose_jacobian_jdot", 4.2),
       ("ID (inverse dynamics)", "inverse_dynamics", 4.4)]
@@ -122,7 +123,7 @@ def ops_section(R):
                 "≈ 1125 / ≈ 1080 reference points appear to leave out.", ""]
     out += ["Other functions (no thesis figure):", "",
             "| function | naive CasADi | rdm level 0 | rdm | sin/cos (rdm) |", "|---|---|---|---|---|"]
-    for f in OTHER_OPS:
+    for f in (f for f in OTHER_OPS if f in rd):
         out.append(f"| `{f}` | {_ops(nv[f]['ops']) if f in nv else '—'} | {_ops(l0[f]['ops']) if l0 else '—'} | "
                    f"{_ops(rd[f]['ops'])} | {_trig(rd[f]['ops'])} |")
     out.append("")
@@ -423,6 +424,35 @@ def pairs_section(R):
     return out
 
 
+def regressor_section(R):
+    G = R.get("regressor")
+    if not G:
+        return []
+    from .regressor import TARGET, __doc__ as what
+    out = ["## The Slotine-Li regressor against Pinocchio (issue 10)", "",
+           " ".join(what.split("\n\n")[1].split()) + " Each robot's regressor-only build is generated fresh "
+           "(casadi, default level); ns as in the speed table (same loop, same pools, best of the rounds).", "",
+           "| robot | n | p | ops casadi | ops sympy | sin/cos | derive s | compile s | rdm ns | Pinocchio ns "
+           "| Pinocchio / rdm | target | met? |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    met = 0
+    for name, g in G.items():
+        if name == "measured_at":
+            continue
+        r, pn = g["timing"]["rdm:regressor"]["ns"], g["timing"][f"pinocchio:computeJointTorqueRegressor"]["ns"]
+        met += pn / r >= TARGET
+        out.append(f"| {name} | {g['dof']} | {g['p']} | {_ops(g['ops'])} | {_ops(g['ops_sympy'])} | {_trig(g['ops'])} | "
+                   f"{g['derive_seconds']:.2f} | {g['compile_seconds']:.2f} | {_ns(r)} | {_ns(pn)} | "
+                   f"**{pn / r:.2f}×** | ≥ {TARGET:g}× | {_yes(pn / r >= TARGET)} |")
+    robots = [k for k in G if k != "measured_at"]
+    worst = max(max(G[k]["check_rdm"], G[k]["check_pinocchio"]) for k in robots)
+    out += ["", f"Regressor speed targets met: **{met} of {len(robots)}**"
+            + (f" (measured {G['measured_at']})" if G.get("measured_at") else "") + ". Checked before timing: "
+            "rdm's Y(q, q̇, q̇, q̈) θ and Pinocchio's regressor × its parameters (+ armature q̈) against rdm's "
+            f"inverse dynamics, worst relative error {worst:.1e}. compile s: gcc on the regressor-only module "
+            "(the cffi build, as `rdm generate` times it).", ""]
+    return out
+
+
 CA_TARGET_US = 20.0    # issue 9: one collision-avoidance step of REDIESTRO <= 20 us median
 
 
@@ -554,7 +584,7 @@ def write(R: dict, out_dir: Path = BENCH) -> Path:
              "described under Machine. Reproduce with `make bench` (the Pinocchio comparison program compiles "
              "once, a few minutes, and is cached in `bench/build/`).", ""]
     for sec in (machine_section, ops_section, timing_section, levels_section, python_section, context_section,
-                pairs_section, avoidance_section, scale_section, runtime_section):
+                pairs_section, avoidance_section, regressor_section, scale_section, runtime_section):
         lines += sec(R)
     md = out_dir / "REPORT.md"
     md.write_text("\n".join(lines).rstrip() + "\n")

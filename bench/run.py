@@ -12,10 +12,11 @@
   8. runtime.bench.measure() if that module exists
   9. pair distances against coal's C++ (bench/coal_cpp.py: per pair kind and one REDIESTRO
      collision-avoidance step) and the collision-avoidance step ca_time_step (bench/avoidance.py)
- 10. bench/REPORT.md and bench/scale.png (from bench/build/results.json)
+ 10. the regressor of every robot against Pinocchio's computeJointTorqueRegressor (bench/regressor.py)
+ 11. bench/REPORT.md and bench/scale.png (from bench/build/results.json)
 
 Options: --quick (few repeats, n = 3, 7 only: a smoke run), --no-scale, --no-pinocchio,
---only pairs,avoidance (just those pieces, merged into bench/build/results.json and the report).
+--only pairs,avoidance,regressor (just those pieces, merged into bench/build/results.json and the report).
 """
 from __future__ import annotations
 
@@ -28,7 +29,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import avoidance, coal_cpp, geometry, harness, naive, pinmodel, pinocchio_cpp, pycall, report, scale
+from . import avoidance, coal_cpp, geometry, harness, naive, pinmodel, pinocchio_cpp, pycall, regressor, report, scale
 from .common import BUILD, ROOT, log, machine
 
 KEY_FUNCTIONS = ("inverse_dynamics", "mass_matrix", "bias_forces", "gravity", "coriolis", "pose_jacobian_jdot",
@@ -220,7 +221,7 @@ def main(argv=None) -> int:
             R["runtime"] = {"error": f"{type(e).__name__}: {e}"}
 
     # 9. collision avoidance: pair distances against coal, the CA step -------------------------------------
-    pieces(R, PIECES, repeats, target_us, rounds)
+    pieces(R, [p for p in PIECES if p != "regressor" or not a.no_pinocchio], repeats, target_us, rounds)
 
     R["total_seconds"] = time.perf_counter() - t_start
     R["load_after"] = os.getloadavg()
@@ -230,12 +231,12 @@ def main(argv=None) -> int:
     return 0
 
 
-PIECES = ("avoidance", "pairs")     # in this order: the CA step's recorded run gives the pairs' REDIESTRO step
+PIECES = ("avoidance", "pairs", "regressor")   # in this order: the CA step's recorded run gives the pairs' REDIESTRO step
 
 
 def pieces(R: dict, names, repeats: int, target_us: float, rounds: int):
-    """The collision-avoidance pieces into R: 'avoidance' (bench.avoidance.measure), 'pairs'
-    (bench.coal_cpp.measure, with the recorded REDIESTRO step when the CA run is available)."""
+    """The separate pieces into R: 'avoidance' (bench.avoidance.measure), 'pairs' (bench.coal_cpp.measure,
+    with the recorded REDIESTRO step when the CA run is available), 'regressor' (bench.regressor.measure)."""
     step = None
     if "avoidance" in names or "pairs" in names:
         log("collision avoidance: recording the REDIESTRO run of bench/avoidance.py")
@@ -252,6 +253,8 @@ def pieces(R: dict, names, repeats: int, target_us: float, rounds: int):
         R["avoidance"] = avoidance.measure(rec, repeats=max(1, rounds) * 3, log=log)
     if "pairs" in names:
         R["pairs"] = coal_cpp.measure(repeats, target_us, rounds, step, log=log)
+    if "regressor" in names:
+        R["regressor"] = regressor.measure(repeats, target_us, rounds)
 
 
 def only(names, repeats: int, target_us: float, rounds: int) -> int:
@@ -273,7 +276,8 @@ def only(names, repeats: int, target_us: float, rounds: int) -> int:
         md = report.write(R)
         log(f"merged {', '.join(names)} into {path.relative_to(ROOT)}; wrote {md.relative_to(ROOT)}")
     else:
-        sys.stdout.write("\n".join(report.pairs_section(R) + report.avoidance_section(R)) + "\n")
+        sys.stdout.write("\n".join(report.pairs_section(R) + report.avoidance_section(R)
+                                   + report.regressor_section(R)) + "\n")
     return 0
 
 

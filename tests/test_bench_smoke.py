@@ -132,6 +132,23 @@ def test_report_writes_from_partial_results(planar, tmp_path):
     assert "| inverse dynamics (`inverse_dynamics`) | 1150 |" in text and "6.00×" in text
 
 
+def test_regressor_pieces():
+    """bench/regressor.py's inputs and report: the harness pools hold the regressor's qd_r, qdd_r; the
+    plain-float reference gives n x p; the section prints the ratio against its target."""
+    m = synth.model(3)
+    assert {"qd_r", "qdd_r"} <= set(harness.pools(m))
+    nr = pinocchio_cpp.NumericRobot(m)
+    from rdm.derive.regressor import base_parameters
+    p = len(base_parameters(nr.ch).names)
+    assert nr.regressor(*(np.ones(3),) * 4).shape == (3 * p,)
+    ops = {"total": 100, "add": 40, "mul": 60, "calls": {"sin": 3, "cos": 3}}
+    g = {"dof": 3, "p": p, "ops": ops, "ops_sympy": ops, "derive_seconds": 0.01, "compile_seconds": 0.5,
+         "timing": {"rdm:regressor": {"ns": 50.0}, "pinocchio:computeJointTorqueRegressor": {"ns": 150.0}},
+         "check_rdm": 1e-15, "check_pinocchio": 2e-15}
+    text = "\n".join(report.regressor_section({"regressor": {"chain3": g}}))
+    assert "| chain3 | 3 |" in text and "**3.00×** | ≥ 3× | yes |" in text and "**1 of 1**" in text
+
+
 def test_right_angle_variant_rounds_only_the_twists():
     from bench import geometry
     from rdm.model import load_model

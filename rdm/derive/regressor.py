@@ -125,17 +125,25 @@ class BaseParameters:
         return self.matrix @ physical_values(model, self.friction)
 
 
+class _States:
+    """The plain-float back-end on numpy arrays: one run of a derivation evaluates it at many states."""
+    sin, cos = staticmethod(np.sin), staticmethod(np.cos)
+
+    @staticmethod
+    def var(x):
+        return x
+
+
 def _numeric_columns(ch: Chain, candidates, rng) -> np.ndarray:
-    """The candidates' torque columns at random states, stacked (the rank test's matrix)."""
-    from ..symbolic.numeric import NumericBackend
-    n, B = ch.n, NumericBackend()
-    rows = []
-    for _ in range(-(-ROWS_PER_CANDIDATE * len(candidates) // n)):
-        q = rng.uniform(-math.pi, math.pi, n)
-        qd, qd_r, qdd_r = (list(rng.normal(0.0, 1.0, n)) for _ in range(3))
-        cols = _columns(ch, B, JointTrig(ch, B, list(q)), qd, qd_r, qdd_r, candidates)
-        rows.append(np.array([[float(x) for x in col] for col in cols]).T)
-    return np.vstack(rows)
+    """The candidates' torque columns at random states, stacked (the rank test's matrix: states x n
+    rows, a column per candidate)."""
+    n, B = ch.n, _States()
+    S = -(-ROWS_PER_CANDIDATE * len(candidates) // n)
+    q = rng.uniform(-math.pi, math.pi, (n, S))
+    qd, qd_r, qdd_r = rng.normal(0.0, 1.0, (3, n, S))
+    cols = _columns(ch, B, JointTrig(ch, B, list(q)), list(qd), list(qd_r), list(qdd_r), candidates)
+    W = np.array([[np.broadcast_to(x, (S,)) for x in col] for col in cols], float)    # candidate, row, state
+    return W.transpose(2, 1, 0).reshape(S * n, len(candidates))
 
 
 def base_parameters(ch: Chain, friction: bool = False) -> BaseParameters:
@@ -160,21 +168,22 @@ def _base_parameters(ch: Chain) -> BaseParameters:
     candidates = [i for i in range(n * k) if np.any(A[i])]
     W = _numeric_columns(ch, candidates, np.random.default_rng(20261216))
     scale = max(1.0, float(np.max(np.abs(W))))
-    kept, K = [], []
-    for col, c in enumerate(candidates):
-        w = W[:, col]
-        if kept:
-            beta, *_ = np.linalg.lstsq(W[:, kept], w, rcond=None)
-            residual = w - W[:, kept] @ beta
-        else:
-            beta, residual = np.zeros(0), w
-        if np.max(np.abs(residual)) > RANK_TOL * scale:
+    # greedy, in candidate order: a column is kept if its residual off the kept ones' span (Gram-Schmidt,
+    # twice for rounding) exceeds RANK_TOL; the others are regrouped into the kept by least squares
+    kept, Q = [], np.zeros((W.shape[0], 0))
+    for col in range(len(candidates)):
+        r = W[:, col] - Q @ (Q.T @ W[:, col])
+        r -= Q @ (Q.T @ r)
+        if np.max(np.abs(r)) > RANK_TOL * scale:
             kept.append(col)
-            K.append(np.eye(len(candidates))[col])
-        else:
-            for b, row in zip(beta, K):
-                row[col] = b if abs(b) > COEF_TOL else 0.0
-    T = np.array(K) @ A[candidates]
+            Q = np.column_stack([Q, r / np.linalg.norm(r)])
+    dependent = [c for c in range(len(candidates)) if c not in kept]
+    K = np.eye(len(candidates))[kept]
+    if dependent:
+        beta = np.linalg.lstsq(W[:, kept], W[:, dependent], rcond=None)[0]
+        beta[np.abs(beta) < COEF_TOL] = 0.0
+        K[:, dependent] = beta
+    T = K @ A[candidates]
     T[np.abs(T) < COEF_TOL] = 0.0
     names = tuple(physical_names(n)[candidates[c]] for c in kept)
     return BaseParameters(names, tuple(candidates[c] for c in kept), T, False)
