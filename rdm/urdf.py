@@ -418,7 +418,10 @@ def robot_data(u: Urdf, tip: str, base: str | None = None, name: str | None = No
     for i, j in enumerate(moving):
         prev = F[i - 1] if i else F[0]
         alpha, a, theta, d, residual = _modified_dh(np.linalg.solve(prev, F[i]))
-        assert residual < 1e-9, f"modified-DH form of joint {j.name}: residual {residual:.3g}"
+        if residual > 1e-9:      # only nearly parallel axes (the common normal's foot far away) come here
+            raise RdmInputError(f"joint[{j.name}]", f"line {j.line}: its axis and the neighbouring joints' are so "
+                                                    f"nearly parallel that the DH form is ill-conditioned (residual "
+                                                    f"{residual:.2g}); make them exactly parallel", u.source)
         mass, first, second = 0.0, np.zeros(3), np.zeros((3, 3))    # sums about the frame origin, frame axes
         Finv = np.linalg.inv(F[i])
         for link, k in body.items():
@@ -472,7 +475,21 @@ def model(path, tip: str | None, base: str | None = None, name: str | None = Non
         raise RdmInputError("tip", "a URDF needs a tip link (--tip LINK, tip=LINK): its frame is the tool frame",
                             str(path))
     u = read(path)
-    return parse(robot_data(u, tip, base, name), u.source)
+    return _parse(u, robot_data(u, tip, base, name), tip, base)
+
+
+def _parse(u: Urdf, data: dict, tip, base) -> RobotModel:
+    """rdm.model.parse of the imported data; an error about links[i] names the URDF link of joint i
+    (the body the links below it were merged into)."""
+    try:
+        return parse(data, u.source)
+    except RdmInputError as e:
+        found = re.match(r"links\[(\d+)\](.*)", e.field)
+        if not found:
+            raise
+        j = chain(u, tip, base)[2][int(found.group(1))]
+        raise RdmInputError(f"link[{j.child}]{found.group(2)}", f"{e.problem} (the body moved by joint {j.name}, "
+                                                               f"the links fixed to it merged)", u.source) from None
 
 
 def is_urdf(robot) -> bool:
@@ -502,7 +519,7 @@ def import_urdf(path, tip: str, out, base: str | None = None, name: str | None =
     """`rdm import`: write the description of the chain to `out` (only once it validates; atomically)."""
     u = read(path)
     data = robot_data(u, tip, base, name)
-    m = parse(data, u.source)
+    m = _parse(u, data, tip, base)
     _write(out, yaml_text(data), "out")
     return m
 

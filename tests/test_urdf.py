@@ -204,6 +204,9 @@ BAD = {   # name: (URDF text or None for a shipped file, tip, field named in the
     "floating": ("""<robot name="x"><link name="world"/><link name="b"/><link name="c"/>
         <joint name="free" type="floating"><parent link="world"/><child link="b"/></joint>
         <joint name="j1" type="revolute"><parent link="b"/><child link="c"/></joint></robot>""", "c", "joint[free]"),
+    "unphysical inertia": ("""<robot name="x"><link name="a"/><link name="b"><inertial><mass value="1"/>
+        <inertia ixx="1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+        <joint name="j1" type="revolute"><parent link="a"/><child link="b"/></joint></robot>""", "b", "link[b].inertia"),
     "bad number": ("""<robot name="x"><link name="a"/><link name="b"/>
         <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 nan"/></joint></robot>""",
                    "b", "joint[j1].origin.xyz"),
@@ -314,3 +317,92 @@ def test_unwritable_out(tmp_path):
         r = subprocess.run([sys.executable, "-m", "rdm", *args, str(target)], capture_output=True, text=True, cwd=ROOT)
         assert r.returncode == 2 and f": {field}: cannot write" in r.stderr and r.stderr.count("\n") == 1, r.stderr
         assert not (tmp_path / "missing").exists()
+
+
+def _direction(rng):
+    v = rng.normal(size=3)
+    return v / np.linalg.norm(v)
+
+
+def _xyz(v) -> str:
+    return " ".join(repr(float(x)) for x in v)
+
+
+def _random_urdf(rng, n):
+    """A random serial URDF of n moving joints: each axis random, parallel to the previous one, on the
+    previous one's line, or crossing it; revolute, continuous or prismatic; a fixed link before each
+    joint and a massive side branch (a fixed and a revolute joint off the chain)."""
+    def rotation():
+        R = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        return R * np.sign(np.linalg.det(R))
+
+    def origin(R, p):
+        return f'<origin xyz="{_xyz(p)}" rpy="{_xyz(rdm.model.rpy_angles(R))}"/>'
+
+    def any_origin():
+        return origin(rotation(), rng.normal(0, 0.3, 3))
+
+    def inertial():
+        a, b, c = rng.uniform(0.02, 0.5, 3)                # a solid box, rotated
+        R = rotation()
+        I = R @ np.diag([b * b + c * c, a * a + c * c, a * a + b * b]) @ R.T / 12
+        return (f'<inertial><origin xyz="{_xyz(rng.normal(0, 0.1, 3))}" rpy="{_xyz(rng.uniform(-3, 3, 3))}"/>'
+                f'<mass value="{float(rng.uniform(0.2, 3))!r}"/><inertia ' +
+                " ".join(f'i{k}="{float(I[r, c])!r}"' for k, (r, c) in
+                         (("xx", (0, 0)), ("xy", (0, 1)), ("xz", (0, 2)), ("yy", (1, 1)), ("yz", (1, 2)), ("zz", (2, 2))))
+                + "/></inertial>")
+
+    parts, joints, axis = ['<link name="l0"/>'], [], np.array([0.0, 0.0, 1.0])   # axis: the last, its frame
+    for i in range(1, n + 1):
+        kind = rng.choice(["random", "parallel", "coincident", "crossing"])
+        R, p = rotation(), rng.normal(0, 0.3, 3)      # joint frame in the parent (fixed link = last joint frame)
+        if kind == "random":
+            new = _direction(rng)
+        elif kind == "parallel":
+            new = R.T @ axis * rng.choice([-1, 1])
+        else:                                          # the origin on the last axis's line
+            p = axis * rng.normal(0, 0.3)
+            new = R.T @ axis * rng.choice([-1, 1]) if kind == "coincident" else _direction(rng)
+        jtype = rng.choice(["revolute", "continuous", "prismatic"], p=[0.5, 0.25, 0.25])
+        limit = '<limit lower="-1" upper="1" effort="10" velocity="2"/>' if jtype != "continuous" else ""
+        parts.append(f'<link name="m{i}"/><joint name="f{i}" type="fixed"><parent link="l{i - 1}"/>'
+                     f'<child link="m{i}"/>{origin(np.eye(3), np.zeros(3))}</joint>')
+        parts.append(f'<link name="l{i}">{inertial()}</link>')
+        parts.append(f'<joint name="j{i}" type="{jtype}"><parent link="m{i}"/><child link="l{i}"/>{origin(R, p)}'
+                     f'<axis xyz="{_xyz(new)}"/>{limit}</joint>')
+        joints.append(f"j{i}")
+        axis = new
+    parts.append(f'<link name="side">{inertial()}</link><link name="finger">{inertial()}</link>')
+    parts.append(f'<joint name="s" type="fixed"><parent link="l{max(n // 2, 1)}"/><child link="side"/>{any_origin()}</joint>')
+    parts.append(f'<joint name="g" type="revolute"><parent link="side"/><child link="finger"/>{any_origin()}'
+                 f'<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>')
+    parts.append(f'<link name="tip"/><joint name="t" type="fixed"><parent link="l{n}"/><child link="tip"/>{any_origin()}</joint>')
+    return '<robot name="random">' + "".join(parts) + "</robot>", joints
+
+def test_random_chains_against_pinocchio(tmp_path):
+    """Every serial chain has a modified-DH form: random chains (random, parallel, coincident and
+    crossing consecutive axes; revolute, continuous, prismatic joints; fixed links; a side branch with a
+    joint locked at 0) converted (200), then tests/reference.py's Pinocchio model of the DH description
+    against Pinocchio's parser on the URDF: tip pose, M, inverse dynamics, gravity."""
+    from reference import pinocchio_model
+    rng = np.random.default_rng(11)
+    for k in range(200):
+        text, joints = _random_urdf(rng, int(rng.integers(1, 7)))
+        path = tmp_path / f"random{k}.urdf"
+        path.write_text(text)
+        m = urdf.model(path, "tip")
+        want = pin_reduced(path, set(joints))
+        got = pinocchio_model(m)
+        base = pin.SE3(np.array(m.base_rotation), np.array(m.base_position))
+        got.jointPlacements[1] = base * got.jointPlacements[1]
+        dg, dw = got.createData(), want.createData()
+        tip = want.getFrameId("tip", pin.FrameType.BODY)
+        for _ in range(3):
+            q, qd, qdd = rng.uniform(-2, 2, m.dof), rng.normal(size=m.dof), rng.normal(size=m.dof)
+            qw = pin_q(want, q)
+            pin.framesForwardKinematics(got, dg, q)
+            pin.framesForwardKinematics(want, dw, qw)
+            assert np.allclose(dg.oMf[got.getFrameId("tool")].homogeneous, dw.oMf[tip].homogeneous, atol=1e-12), k
+            for f in (lambda mm, d, x: pin.crba(mm, d, x), lambda mm, d, x: pin.computeGeneralizedGravity(mm, d, x)):
+                assert rel_err(f(got, dg, q), f(want, dw, qw)) < TOL, k
+            assert rel_err(pin.rnea(got, dg, q, qd, qdd), pin.rnea(want, dw, qw, qd, qdd)) < TOL, k
