@@ -18,17 +18,22 @@ a bad file gets a one-line `RdmInputError` naming the line and the field.
         point: [3]                     # the point in that link's axes [m]
         surface: {point: [3], normal: [3] (out of the surface), stiffness: N/m, damping: N s/m (0)}
         task: {m, b, k, force_n, select: 0 | 1, weight: 1000}
-                                       # optional: the additional task Z = n^T p along the normal,
+                                       # optional (controller.mode original: a row of its RR):
+                                       # the additional task Z = n^T p along the normal,
                                        # select 0 force-controlled (force_n: desired force BY the
                                        # point ON the surface along n, THESIS-SPEC 0.5: pressing is
                                        # negative; k unused), 1 impedance about Z^d = the initial Z;
-                                       # m [kg], b [N s/m], k [N/m] > 0 as used; weight W_c of its row
+                                       # m [kg], b [N s/m], k [N/m] > 0 as used; weight W_c of its row.
+                                       # The point's force F2 is measured exactly (the thesis gives
+                                       # no sensor for it) and compensated (J_p^T F2, 4.3.9) by the
+                                       # model-based modes
     plant: {model: dynamic | kinematic, rate_hz: 1000, friction: true, actuators: true, encoders: true,
             v_eps: 1e-4, stribeck_velocity: 0.01,
             payload: {mass_kg, com: [3] (tool axes, m), inertia: [[3x3]] (about its CoM, tool axes; 0)}}
                                        # payload: the plant is the robot with that body fixed to the
                                        # tool (runtime.payload.plant_robot); the controller's model
-                                       # does not know it
+                                       # does not know it (controller.mode slotine-li only: the other
+                                       # modes' model is the plant's own kernels)
     sensor: {filter: none|500|125|31.25|7.81, noise_n: 0, noise_nm: 0, adc: true, overload_fault: true,
              nan_at_s: null}
     controller: {mode: modified | original | slotine-li | ldpd, rate_hz: 200, jitter_s: [min, max] | null,
@@ -38,7 +43,8 @@ a bad file gets a one-line `RdmInputError` naming the line and the field.
                  # slotine-li (C.4, C.5): the ACT X^t integrated like the modified AHIC's target (4.3.10),
                  # Xd^r = Xd^t - Lambda (X - X^t) (4.3.12), qd_r, qdd_r by configuration control
                  # (2.3.19, 4.3.4; wp, wo, wv its weights), s = qd - qd_r, tau = Y a^ - K_D s - J^T F^
-                 # (4.3.14/4.3.16), a^-dot = -Gamma Y^T s (4.3.19) when gamma > 0
+                 # (4.3.14/4.3.16), a^-dot = -Gamma Y^T s (4.3.19) when gamma > 0; W_v one value (wv
+                 # scalar or all equal), the JLA the avoidance section's (velocity level; no jla key here)
                  lambda_x: 10 | [6] (1/s, [position, orientation]), kd: 50 | [n] (N m s/rad),
                  gamma: 0 | [p] (0: fixed parameters), theta: plant | nominal | {mass_scale: 1,
                  first_moment_scale: 1}, projection: {relative: 2, absolute: 0.5} | none,
