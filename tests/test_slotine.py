@@ -250,3 +250,23 @@ def test_loop_refuses_what_it_cannot_run(tmp_path, planar):
         """)
     with pytest.raises(RdmInputError, match=r"plant.payload: needs controller.mode slotine-li"):
         Simulation(planar, cfg)
+
+
+def test_the_plant_carries_the_payload_the_controller_does_not_know(tmp_path, planar):
+    """plant.payload: the loop integrates the payload robot (runtime.payload.plant_robot) while the
+    controller's a^ is what theta says; fixed parameters (gamma 0): with theta plant the arm tracks its
+    ACT (measured 0.36 mm), with theta nominal it sags under the unknown 2 kg (measured 216 mm;
+    asserted: more than 100 times worse)."""
+    pts = [(2.0, 0.2, -0.1), (3.0, 0.2, -0.1)]
+    err = {}
+    for theta in ("plant", "nominal"):
+        cfg = _planar_cfg(tmp_path, pts, f"theta: {theta}", payload=", payload: {mass_kg: 2, com: [0.05, 0, 0]}")
+        sim = Simulation(planar, cfg)
+        assert sim.plant is not planar and sim.plant.name.startswith("planar3_payload_")
+        want = (sim.plant if theta == "plant" else planar).base_parameters.values
+        res = sim.run()
+        assert res.fault is None
+        np.testing.assert_array_equal(res.log["a_hat"], np.broadcast_to(want, res.log["a_hat"].shape))
+        err[theta] = np.abs(res.log["P"] - res.log["Pt"]).max()
+    assert not np.allclose(sim.plant.base_parameters.values, planar.base_parameters.values)
+    assert err["nominal"] > 100 * err["plant"]
