@@ -48,6 +48,7 @@ MOVING = {"revolute", "continuous", "prismatic"}
 JOINT_TYPES = MOVING | {"fixed", "floating", "planar"}
 GRAVITY = (0.0, 0.0, -9.81)
 EPS = 1e-9            # |sin| of the angle between two axes below which they are parallel; m for lengths
+FAR = 100.0           # m: a common normal farther from the joints is refused (nearly parallel axes)
 
 
 # ----------------------------------------------------------------------------------- safe XML
@@ -276,23 +277,31 @@ def _perpendicular(z, prefer):
             return _unit(x)
 
 
-def _dh_frames(ps, us, x_first):
+def _dh_frames(ps, us, x_first, fail):
     """Modified-DH frames {1..n} (world 4x4 at q = 0) of the joint lines (point ps[i], unit direction us[i]):
     z_i on line i, x_i along the common normal from line i to line i+1, the origin at its foot on line i.
     Free choices: for parallel lines the normal through the foot of x_{i-1} (d_i = 0; for i = 1 the one
     through O_2 when that is fixed, d_2 = 0); for coincident lines and the last frame x_i = x_{i-1}
     (theta_i = 0); for intersecting lines the sign of x_i nearer x_{i-1} (theta_i nearer 0), and for
-    frame {1} nearer `x_first` (the URDF joint frame's x: a mounting rotation nearer the identity)."""
+    frame {1} nearer `x_first` (the URDF joint frame's x: a mounting rotation nearer the identity).
+    Axes within EPS of parallel are parallel; a common normal farther than FAR is `fail(joint index, why)`."""
     n = len(ps)
+    us = list(us)
+    for i in range(1, n):    # parallel within EPS: exactly parallel (moves the axis by at most EPS rad)
+        if np.linalg.norm(np.cross(us[i - 1], us[i])) <= EPS:
+            us[i] = us[i - 1] if us[i - 1] @ us[i] > 0 else -us[i - 1]
     O, X, Q = [None] * n, [None] * n, [None] * n    # Q[i]: where x_i meets line i+1
 
     def fixed_foot(i):       # (O_i, Q_i) of a unique common normal of lines i, i+1, else None
         if i + 1 >= n or np.linalg.norm(np.cross(us[i], us[i + 1])) <= EPS:
             return None
         z, z2 = us[i], us[i + 1]
-        w, b = ps[i] - ps[i + 1], z @ z2
-        t = (b * (z2 @ w) - z @ w) / (1 - b * b)
-        s = ((z2 @ w) - b * (z @ w)) / (1 - b * b)
+        c, w = np.cross(z, z2), ps[i + 1] - ps[i]
+        t, s = np.cross(w, z2) @ c / (c @ c), np.cross(w, z) @ c / (c @ c)
+        if max(abs(t), abs(s)) > FAR:
+            fail(i + 1, f"its axis is nearly parallel to the previous joint's ({math.degrees(math.asin(min(1.0, math.sqrt(c @ c)))):.2g} "
+                        f"deg apart), so their common normal is {max(abs(t), abs(s)):.3g} m away; make the axes "
+                        f"exactly parallel (rpy written with all digits) or clearly apart")
         return ps[i] + t * z, ps[i + 1] + s * z2
 
     for i in range(n):
@@ -404,7 +413,10 @@ def robot_data(u: Urdf, tip: str, base: str | None = None, name: str | None = No
     base, path, moving = chain(u, tip, base)
     poses = _below(u, base)
     lines = [(poses[j.child][:3, 3], _unit(poses[j.child][:3, :3] @ j.axis)) for j in moving]
-    F = _dh_frames([p for p, _ in lines], [z for _, z in lines], poses[moving[0].child][:3, 0])
+    def fail(i, why):
+        raise RdmInputError(f"joint[{moving[i].name}]", f"line {moving[i].line}: {why}", u.source)
+
+    F = _dh_frames([p for p, _ in lines], [z for _, z in lines], poses[moving[0].child][:3, 0], fail)
     # body of every link: the number of chain joints above it (0: fixed to the world, not a body)
     chain_joints, up = {j.name for j in moving}, u.parent_joint
     body = {}
@@ -418,10 +430,7 @@ def robot_data(u: Urdf, tip: str, base: str | None = None, name: str | None = No
     for i, j in enumerate(moving):
         prev = F[i - 1] if i else F[0]
         alpha, a, theta, d, residual = _modified_dh(np.linalg.solve(prev, F[i]))
-        if residual > 1e-9:      # only nearly parallel axes (the common normal's foot far away) come here
-            raise RdmInputError(f"joint[{j.name}]", f"line {j.line}: its axis and the neighbouring joints' are so "
-                                                    f"nearly parallel that the DH form is ill-conditioned (residual "
-                                                    f"{residual:.2g}); make them exactly parallel", u.source)
+        assert residual < 1e-9, f"joint {j.name}: the DH frames are not of the modified-DH form ({residual:.2g})"
         mass, first, second = 0.0, np.zeros(3), np.zeros((3, 3))    # sums about the frame origin, frame axes
         Finv = np.linalg.inv(F[i])
         for link, k in body.items():

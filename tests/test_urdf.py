@@ -207,6 +207,10 @@ BAD = {   # name: (URDF text or None for a shipped file, tip, field named in the
     "unphysical inertia": ("""<robot name="x"><link name="a"/><link name="b"><inertial><mass value="1"/>
         <inertia ixx="1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
         <joint name="j1" type="revolute"><parent link="a"/><child link="b"/></joint></robot>""", "b", "link[b].inertia"),
+    "nearly parallel axes": ("""<robot name="x"><link name="a"/><link name="b"/><link name="c"/>
+        <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>
+        <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.3 0 0.1"/>
+        <axis xyz="1e-6 0 1"/></joint></robot>""", "c", "joint[j2]"),
     "bad number": ("""<robot name="x"><link name="a"/><link name="b"/>
         <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 nan"/></joint></robot>""",
                    "b", "joint[j1].origin.xyz"),
