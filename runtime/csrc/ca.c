@@ -664,16 +664,15 @@ static void dP(const kin *K, int k, const double *const *sl, int ns, double *out
     }
 }
 
-/* The derivative along sl of the main task's active row r (act[r] of [J_P; J_O]). */
-static void d_row(const kin *K, int row, const double *const *sl, int ns, double *out)
+/* The derivative along sl of the main task's active rows act[0 .. N-2] of [J_P; J_O] (rows of R). */
+static void d_rows(const kin *K, const int *act, const double *const *sl, int ns, double (*R)[N])
 {
-    int k;
+    int k, r;
     for (k = 0; k < N; k++) {
-        double x[3];
-        if (row < 3) dP(K, k, sl, ns, x);
-        else if (K->rev[k]) dz(K, k, sl, ns, x);
-        else x[0] = x[1] = x[2] = 0.0;
-        out[k] = x[row % 3];
+        double x[3], y[3] = {0.0, 0.0, 0.0};
+        dP(K, k, sl, ns, x);
+        if (K->rev[k]) dz(K, k, sl, ns, y);
+        for (r = 0; r < N - 1; r++) R[r][k] = act[r] < 3 ? x[act[r]] : y[act[r] - 3];
     }
 }
 
@@ -712,37 +711,37 @@ static void gcp(const double (*R)[N], double *n)
     }
 }
 
-/* Derivative of n = gcp(rows) along slots a (and b): n is multilinear in the rows, so
- * n_a = sum_r gcp(.. R_r,a ..), n_ab = sum_r gcp(.. R_r,ab ..) + sum_{r != s} gcp(.. R_r,a .. R_s,b ..).
- * R0, Ra, Rb, Rab: the rows and their derivatives (Rb, Rab NULL: first derivative only). */
-static void d_gcp(const double (*R0)[N], const double (*Ra)[N], const double (*Rb)[N], const double (*Rab)[N],
-                  double *out)
-{
-    double M[N - 1][N], t[N];
-    int r, s, i;
-    for (i = 0; i < N; i++) out[i] = 0.0;
-    for (r = 0; r < N - 1; r++) {
-        memcpy(M, R0, sizeof M);
-        memcpy(M[r], Rb ? Rab[r] : Ra[r], sizeof M[r]);
-        gcp((const double (*)[N])M, t);
-        for (i = 0; i < N; i++) out[i] += t[i];
-        for (s = 0; Rb && s < N - 1; s++) {
-            if (s == r) continue;
-            memcpy(M, R0, sizeof M);
-            memcpy(M[r], Ra[r], sizeof M[r]);
-            memcpy(M[s], Rb[s], sizeof M[s]);
-            gcp((const double (*)[N])M, t);
-            for (i = 0; i < N; i++) out[i] += t[i];
-        }
-    }
-}
-
 static double dotn(const double *a, const double *b)
 {
     double s = 0.0;
     int i;
     for (i = 0; i < N; i++) s += a[i] * b[i];
     return s;
+}
+
+/* x = -R^+ y = -R^T (R R^T)^-1 y for the N - 1 rows R (full row rank); returns -1 if R R^T is not
+ * positive definite. */
+static int neg_pinv(const double (*R)[N], const double *y, double *x)
+{
+    double M[(N - 1) * (N - 1)], z[N - 1];
+    int i, j;
+    for (i = 0; i < N - 1; i++) {
+        z[i] = y[i];
+        for (j = 0; j < N - 1; j++) M[i * (N - 1) + j] = dotn(R[i], R[j]);
+    }
+    if (rt_chol_solve(M, N - 1, z) != 0) return -1;
+    for (j = 0; j < N; j++) {
+        x[j] = 0.0;
+        for (i = 0; i < N - 1; i++) x[j] -= R[i][j] * z[i];
+    }
+    return 0;
+}
+
+/* y = R x for the N - 1 rows R, plus `add` times the previous y (0 or 1). */
+static void rows_times(const double (*R)[N], const double *x, double *y, int add)
+{
+    int i;
+    for (i = 0; i < N - 1; i++) y[i] = (add ? y[i] : 0.0) + dotn(R[i], x);
 }
 
 /* Derivatives of psi along slots a = e_j, b = e_l, c = v, from sigma = s^T s, s_k = u . colP_k
@@ -775,32 +774,36 @@ static double compat_psi(const double (*s)[N], int mask)
     }
 }
 
+/* u . dcolP_k along the slots, for every column k. */
+static void u_cols(const kin *K, const double *u, const double *const *sl, int ns, double *s)
+{
+    int k;
+    for (k = 0; k < N; k++) {
+        double x[3];
+        dP(K, k, sl, ns, x);
+        s[k] = dot3(u, x);
+    }
+}
+
 /* The optimisation row (2.3.26-2.3.28): Z = N_e^T g, g = dpsi/dq, J_c,l = dN_e/dq_l . g + N_e . dg/dq_l,
  * and with qd (v) Jdot_c,l = d/dt J_c,l = N_lv . g + N_l . g_v + N_v . g_l + N_e . g_lv (qdd = 0), all
- * analytic: N_e = n / |n|, n = gcp of the active rows,
- *   N_a = (n_a - N (N . n_a)) / |n|,
- *   N_ab = [n_ab - N_b (N . n_a) - N (N_b . n_a + N . n_ab)] / |n| - N_a (N . n_b) / |n|.
+ * analytic: N_e = n / |n|, n = gcp of the active rows J (J N_e = 0, |N_e| = 1), so with J^+ = J^T (J J^T)^-1
+ *   N_a = -J^+ J_a N_e,   N_ab = -J^+ (J_ab N_e + J_a N_b + J_b N_a) - N_e (N_a . N_b)
+ * (differentiate J N_e = 0 and N_e . N_e = 1), J_a the rows' derivative along a.
  * Returns -1 if the active rows are not n - 1 or are rank deficient (message in c->msg). */
 static int opt_row(ca_sim *c, const frames *f, const double *q, const double *qd, double *Z, double *Jc,
                    double *Jcdot)
 {
     kin K;
-    int act[6], m = 0, i, j, l, r;
-    double R0[N - 1][N], Rl[N][N - 1][N], Rv[N - 1][N], Rlv[N][N - 1][N];
-    double n0[N], nl[N][N], nv[N], nlv[N][N], Nn[N], Nl[N][N], Nv[N], Nlv[N][N], nu;
-    double g[N], gl[N][N], gv[N], glv[N][N];
-    double e[N][N];
+    int act[6], m = 0, i, j, l;
+    double R0[N - 1][N], Rl[N - 1][N], Rv[N - 1][N], Rlv[N - 1][N], y[N - 1];
+    double n0[N], Nn[N], Nl[N][N], Nv[N], Nlv[N][N], nu;
+    double g[N], gl[N][N], gv[N], glv[N][N], e[N][N];
     for (i = 0; i < 6; i++)
-        if ((i < 3 ? c->wp[i] : c->wo[i - 3]) > 0.0) {
-            if (m == N - 1) {
-                m++;
-                break;
-            }
-            act[m++] = i;
-        }
+        if ((i < 3 ? c->wp[i] : c->wo[i - 3]) > 0.0) act[m++] = i;
     if (m != N - 1) {
         snprintf(c->msg, sizeof c->msg, "the optimisation task needs exactly n - 1 = %d main-task rows "
-                 "(wp, wo > 0)", N - 1);
+                 "(wp, wo > 0), got %d", N - 1, m);
         return -1;
     }
     make_kin(c, f, &K);
@@ -809,18 +812,7 @@ static int opt_row(ca_sim *c, const frames *f, const double *q, const double *qd
     memset(glv, 0, sizeof glv);
     for (i = 0; i < N; i++)
         for (j = 0; j < N; j++) e[i][j] = i == j;
-    for (r = 0; r < N - 1; r++) {
-        d_row(&K, act[r], NULL, 0, R0[r]);
-        for (l = 0; l < N; l++) {
-            const double *sl[2] = {e[l], qd};
-            d_row(&K, act[r], sl, 1, Rl[l][r]);
-            if (qd) d_row(&K, act[r], sl, 2, Rlv[l][r]);
-        }
-        if (qd) {
-            const double *sv[1] = {qd};
-            d_row(&K, act[r], sv, 1, Rv[r]);
-        }
-    }
+    d_rows(&K, act, NULL, 0, R0);
     gcp((const double (*)[N])R0, n0);
     nu = sqrt(dotn(n0, n0));
     if (!(nu > 0.0)) {
@@ -829,28 +821,29 @@ static int opt_row(ca_sim *c, const frames *f, const double *q, const double *qd
         return -1;
     }
     for (i = 0; i < N; i++) Nn[i] = n0[i] / nu;
-    for (l = 0; l < N; l++) {
-        double a;
-        d_gcp((const double (*)[N])R0, (const double (*)[N])Rl[l], NULL, NULL, nl[l]);
-        a = dotn(Nn, nl[l]);
-        for (i = 0; i < N; i++) Nl[l][i] = (nl[l][i] - Nn[i] * a) / nu;
-    }
     if (qd) {
-        double a, b;
-        d_gcp((const double (*)[N])R0, (const double (*)[N])Rv, NULL, NULL, nv);
-        b = dotn(Nn, nv);
-        for (i = 0; i < N; i++) Nv[i] = (nv[i] - Nn[i] * b) / nu;
-        for (l = 0; l < N; l++) {
-            double nab;
-            d_gcp((const double (*)[N])R0, (const double (*)[N])Rl[l], (const double (*)[N])Rv,
-                  (const double (*)[N])Rlv[l], nlv[l]);
-            a = dotn(Nn, nl[l]);
-            nab = dotn(Nn, nlv[l]);
-            for (i = 0; i < N; i++)
-                Nlv[l][i] = (nlv[l][i] - Nv[i] * a - Nn[i] * (dotn(Nv, nl[l]) + nab)) / nu - Nl[l][i] * b / nu;
+        const double *sv[1] = {qd};
+        d_rows(&K, act, sv, 1, Rv);
+        rows_times((const double (*)[N])Rv, Nn, y, 0);
+        if (neg_pinv((const double (*)[N])R0, y, Nv) != 0) goto singular;
+    }
+    for (l = 0; l < N; l++) {
+        const double *sl[2] = {e[l], qd};
+        d_rows(&K, act, sl, 1, Rl);
+        rows_times((const double (*)[N])Rl, Nn, y, 0);
+        if (neg_pinv((const double (*)[N])R0, y, Nl[l]) != 0) goto singular;
+        if (qd) {
+            double ab;
+            d_rows(&K, act, sl, 2, Rlv);
+            rows_times((const double (*)[N])Rlv, Nn, y, 0);
+            rows_times((const double (*)[N])Rl, Nv, y, 1);
+            rows_times((const double (*)[N])Rv, Nl[l], y, 1);
+            if (neg_pinv((const double (*)[N])R0, y, Nlv[l]) != 0) goto singular;
+            ab = dotn(Nl[l], Nv);
+            for (i = 0; i < N; i++) Nlv[l][i] -= Nn[i] * ab;
         }
     }
-    /* psi's gradient g, Hessian gl[l][j], and with qd g_v = H v, glv[l][j] = d/dt H */
+    /* psi's gradient g, Hessian gl[l][j], and with qd glv[l][j] = d/dt of the Hessian */
     if (c->opt == CA_OPT_JLA_P) {
         double p = c->opt_p, psi = 0.0;
         for (j = 0; j < N; j++) {
@@ -858,38 +851,53 @@ static int opt_row(ca_sim *c, const frames *f, const double *q, const double *qd
             double sg = x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0), d = c->opt_dq[j];
             psi += kp * pow(ax, p);
             g[j] = p * kp * pow(ax, p - 1.0) * sg / d;
-            for (l = 0; l < N; l++) gl[l][j] = glv[l][j] = 0.0;
+            for (l = 0; l < N; l++) gl[l][j] = 0.0;
             gl[j][j] = p * (p - 1.0) * kp * pow(ax, p - 2.0) / (d * d);
             if (qd) glv[j][j] = p == 2.0 || ax == 0.0 ? 0.0
                                : p * (p - 1.0) * (p - 2.0) * kp * pow(ax, p - 3.0) * sg / (d * d * d) * qd[j];
         }
         c->opt_index = psi;
     } else {
-        /* s[mask][k]: u . colP_k and its derivatives along (a = e_j, b = e_l, c = v) */
-        double s[8][N];
+        /* u . colP_k and its derivatives along e_j, e_l, v: s[mask] of compat_psi assembled per (j, l) */
+        double s0[N], sj[N][N], svv[N], sjl[N][N][N], sjv[N][N], sjlv[N][N][N];
         const double *u = c->opt_u;
-        for (i = 0; i < N; i++) s[0][i] = dot3(u, K.cp[i]);
+        for (i = 0; i < N; i++) s0[i] = dot3(u, K.cp[i]);
+        if (qd) {
+            const double *sl[1] = {qd};
+            u_cols(&K, u, sl, 1, svv);
+        }
+        for (j = 0; j < N; j++) {
+            const double *sl[2] = {e[j], qd};
+            u_cols(&K, u, sl, 1, sj[j]);
+            if (qd) u_cols(&K, u, sl, 2, sjv[j]);
+            for (l = j; l < N; l++) {
+                const double *s3[3] = {e[j], e[l], qd};
+                u_cols(&K, u, s3, 2, sjl[j][l]);
+                memcpy(sjl[l][j], sjl[j][l], sizeof sjl[j][l]);
+                if (qd) {
+                    u_cols(&K, u, s3, 3, sjlv[j][l]);
+                    memcpy(sjlv[l][j], sjlv[j][l], sizeof sjlv[j][l]);
+                }
+            }
+        }
         for (j = 0; j < N; j++)
             for (l = 0; l < N; l++) {
-                int mask, k;
-                for (mask = 1; mask < 8; mask++) {
-                    const double *sl[3];
-                    int ns = 0;
-                    if ((mask & 4) && !qd) continue;
-                    if (mask & 1) sl[ns++] = e[j];
-                    if (mask & 2) sl[ns++] = e[l];
-                    if (mask & 4) sl[ns++] = qd;
-                    for (k = 0; k < N; k++) {
-                        double x[3];
-                        dP(&K, k, sl, ns, x);
-                        s[mask][k] = dot3(u, x);
-                    }
+                double s[8][N];
+                memcpy(s[0], s0, sizeof s[0]);
+                memcpy(s[1], sj[j], sizeof s[1]);
+                memcpy(s[2], sj[l], sizeof s[2]);
+                memcpy(s[3], sjl[j][l], sizeof s[3]);
+                if (qd) {
+                    memcpy(s[4], svv, sizeof s[4]);
+                    memcpy(s[5], sjv[j], sizeof s[5]);
+                    memcpy(s[6], sjv[l], sizeof s[6]);
+                    memcpy(s[7], sjlv[j][l], sizeof s[7]);
                 }
                 if (l == 0) g[j] = compat_psi((const double (*)[N])s, 1);
                 gl[l][j] = compat_psi((const double (*)[N])s, 3);
                 if (qd) glv[l][j] = compat_psi((const double (*)[N])s, 7);
             }
-        c->opt_index = 1.0 / dotn(s[0], s[0]);
+        c->opt_index = 1.0 / dotn(s0, s0);
     }
     *Z = dotn(Nn, g);
     for (j = 0; j < N; j++) gv[j] = qd ? dotn(gl[j], qd) : 0.0;     /* H symmetric: row j of H . v */
@@ -899,6 +907,9 @@ static int opt_row(ca_sim *c, const frames *f, const double *q, const double *qd
     }
     c->opt_z = *Z;
     return 0;
+singular:
+    snprintf(c->msg, sizeof c->msg, "the optimisation task: J_e J_e^T of the main-task rows is singular");
+    return -1;
 }
 
 /* The optimisation and joint-combination rows after nr collision rows (ca_rows, ca_vel_step):
