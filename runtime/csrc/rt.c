@@ -207,6 +207,20 @@ static void quintic_eval(const double *c, double tau, double moving, double *x, 
     *acc = moving * (2 * c[2] + tau * (6 * c[3] + tau * (12 * c[4] + tau * 20 * c[5])));
 }
 
+/* The time tau = t - t0 into the segment [t0, t1], clamped to [0, t1 - t0]; returns the factor of the
+ * rates: 1 while the segment runs (before it too: the rates at tau = 0 are zero), 0 once it has ended. */
+static double segment_clock(double t0, double t1, double t, double *tau)
+{
+    double T = t1 - t0;
+    *tau = t - t0;
+    if (*tau < 0.0) *tau = 0.0;
+    if (*tau >= T) {
+        *tau = T;
+        return 0.0;
+    }
+    return 1.0;
+}
+
 /* The TG of fifth-order segments: out (enum rt_tg_layout) = [segment, P^d, Pd^d, Pdd^d, K, K-dot,
  * K-ddot], positions in {C}, K the angle-axis vector of the desired {T} orientation in {C} (A.2.2.1,
  * Appendix C). Before a segment's start its initial pose holds; after the last one its final pose,
@@ -215,16 +229,10 @@ void rt_tg_eval(const rt_sim *s, double t, double *out)
 {
     int a, k = 0;
     const double *g;
-    double tau, T, moving = 1.0;
+    double tau, moving;
     while (k < s->nseg - 1 && t >= s->seg[k * SG_WIDTH + SG_T1]) k++;
     g = s->seg + k * SG_WIDTH;
-    T = g[SG_T1] - g[SG_T0];
-    tau = t - g[SG_T0];
-    if (tau < 0.0) tau = 0.0;
-    if (tau >= T) {
-        tau = T;
-        moving = 0.0;
-    }
+    moving = segment_clock(g[SG_T0], g[SG_T1], t, &tau);
     out[TG_SEG] = k;
     for (a = 0; a < 3; a++) {
         quintic_eval(g + SG_C + 6 * a, tau, moving, out + TG_P + a, out + TG_V + a, out + TG_A + a);
@@ -588,16 +596,10 @@ static void joint_task_reference(const rt_sim *s, double t, double *q, double *q
 {
     int k = 0, i;
     const double *g;
-    double tau, T, moving = 1.0;
+    double tau, moving;
     while (k < s->njseg - 1 && t >= s->jseg[(k + 1) * JS_WIDTH + JS_T0]) k++;
     g = s->jseg + k * JS_WIDTH;
-    T = g[JS_T1] - g[JS_T0];
-    tau = t - g[JS_T0];
-    if (tau < 0.0) tau = 0.0;
-    if (tau >= T) {
-        tau = T;
-        moving = 0.0;
-    }
+    moving = segment_clock(g[JS_T0], g[JS_T1], t, &tau);
     for (i = 0; i < N; i++) quintic_eval(g + JS_C + 6 * i, tau, moving, q + i, qd + i, qdd + i);
 }
 
