@@ -152,3 +152,30 @@ def test_runner_keys_bad_input(tmp_path, text, field):
         run_scenario(str(p), out=tmp_path / "out", quiet=True)
     assert field in e.value.field and "\n" not in str(e.value)
     assert not (tmp_path / "out").exists()
+
+
+def test_force_task_s4_5(runs):
+    """S4-5: the tip holds -100 N on the floor while joint 3 reaches the ceiling and pushes +100 N
+    along Y_c1 (force_n -100 along the ceiling's outward normal, within 1 N at the end); in free
+    motion it approaches no faster than the bound |F^d| / b^d of (4.2.24-4.2.26)."""
+    summary, _ = runs("ch4-force-task")
+    e = summary["runs"]["default"]
+    assert e["fault"] is None
+    assert e["contact2_first_contact_s"] is not None
+    assert e["contact2_force_final_n"] == pytest.approx(-100.0, abs=1.0)
+    assert e["contact2_max_approach_speed_m_s"] <= e["contact2_speed_bound_m_s"]
+    assert e["contact2_max_approach_speed_m_s"] > 0.5 * e["contact2_speed_bound_m_s"]   # the bound is what limits
+    _main_task_held(e)
+
+
+def test_self_motion_s4_6(runs):
+    """S4-6: both schemes evade the disc without collision and keep the main task; after the disc has
+    cleared, the null-space joint rate of C.2 stays (> 0.1 rad/s) and C.4 damps it (< 1e-6 rad/s)."""
+    summary, _ = runs("ch4-self-motion")
+    ahic, stab = summary["runs"]["ahic"], summary["runs"]["stabilised"]
+    for entry in (ahic, stab):
+        assert entry["fault"] is None and entry["min_distance_m"] > 0.0
+        assert entry["null_space_rate_max"] > 0.3                  # both evaded through the null space
+        _main_task_held(entry)
+    assert ahic["null_space_rate_final"] > 0.1
+    assert stab["null_space_rate_final"] < 1e-6

@@ -114,20 +114,20 @@ def contact2(robot, res) -> tuple[dict, dict]:
     c2 = cfg.contact2
     if c2 is None:
         raise RdmInputError("measure", "contact2 needs environment.contact2", cfg.source)
-    n = np.asarray(c2["surface"]["normal"], float)
+    n = np.asarray(c2.surface.normal, float)
     n = n / np.linalg.norm(n)
     f = res.log["F2"] @ n
-    z = np.array([robot.point_kinematics(q, qd, c2["body"], c2["point"])[0:2] for q, qd in
+    z = np.array([robot.point_kinematics(q, qd, c2.body, c2.point)[0:2] for q, qd in
                   zip(res.log["q"], res.log["qd"])])
-    gap = (z[:, 0] - np.asarray(c2["surface"]["point"], float)) @ n
+    gap = (z[:, 0] - np.asarray(c2.surface.point, float)) @ n
     zdot = z[:, 1] @ n
     touching = np.nonzero(gap <= 0)[0]
     before = slice(0, touching[0] if len(touching) else len(t))
-    fields = {"contact2_force_final_n": _tail(t, f), "contact2_first_contact_s": float(t[touching[0]]) if len(touching) else None,
+    fields = {"contact2_force_final_n": _tail(t, f),
+              "contact2_first_contact_s": float(t[touching[0]]) if len(touching) else None,
               "contact2_max_approach_speed_m_s": float(np.max(np.abs(zdot[before]))) if len(zdot[before]) else None}
-    task = c2.get("task")
-    if task is not None:
-        fields["contact2_speed_bound_m_s"] = abs(task["force_n"]) / task["b"]
+    if c2.task is not None:
+        fields["contact2_speed_bound_m_s"] = abs(c2.task["force"]) / c2.task["b"]
     return fields, {"contact-2 force along n [N]": f, "contact-2 gap [m]": gap}
 
 
