@@ -117,3 +117,30 @@ def test_the_task_runs_in_the_original_ahic_only(tmp_path, planar):
                          "task: {m: 1, b: 120, select: 0, force_n: -50}}", mode="modified")
     with pytest.raises(RdmInputError, match=r"environment.contact2.task: .*mode original"):
         Simulation(planar, cfg)
+
+
+@pytest.mark.parametrize("section, field", [
+    ("environment: {contact2: {body: 4, point: [0, 0, 0], surface: {point: [0, 0, 0], normal: [0, 1, 0], "
+     "stiffness: 1}}}", "environment.contact2.body"),
+    ("environment: {contact2: {body: 1, point: [0, 0], surface: {point: [0, 0, 0], normal: [0, 1, 0], "
+     "stiffness: 1}}}", "environment.contact2.point"),
+    ("environment: {contact2: {body: 1, point: [0, 0, 0], surface: {point: [0, 0, 0], normal: [0, 0, 0], "
+     "stiffness: 1}}}", "environment.contact2.surface.normal"),
+    ("environment: {contact2: {body: 1, point: [0, 0, 0], surface: {point: [0, 0, 0], normal: [0, 1, 0], "
+     "stiffness: 1}, task: {m: 1, b: 1, select: 0}}}", "environment.contact2.task.force_n"),
+    ("environment: {contact2: {body: 1, point: [0, 0, 0], surface: {point: [0, 0, 0], normal: [0, 1, 0], "
+     "stiffness: 1}, task: {m: 1, b: 1, select: 1}}}", "environment.contact2.task.k"),
+    ("environment: {contact2: {body: 1, point: [0, 0, 0], surface: {point: [0, 0, 0], normal: [0, 1, 0], "
+     "stiffness: 1}, task: {m: 0, b: 1, select: 0, force_n: 1}}}", "environment.contact2.task.m"),
+    ("plant: {payload: {mass_kg: -1}}", "plant.payload.mass_kg"),
+    ("plant: {payload: {mass_kg: 1, com: [0, 0]}}", "plant.payload.com"),
+    ("plant: {payload: {mass_kg: 1, inertia: [[1, 0, 0], [0, 1, 0], [0, 0, x]]}}", "plant.payload.inertia[2][2]"),
+    ("plant: {payload: {mass_kg: 1, inertia: [[1, 2, 0], [0, 1, 0], [0, 0, 1]]}}", "plant.payload.inertia"),
+])
+def test_bad_contact2_and_payload_keys_are_one_line_errors_naming_the_field(tmp_path, section, field):
+    path = tmp_path / "bad.yaml"
+    path.write_text("scenario: t\ninitial: {q_deg: [0, 0, 0]}\ntask: {segments: [{T: 1, S: '111111', "
+                    "M: [1, 1, 1, 1, 1, 1], B: [1, 1, 1, 1, 1, 1], K: [1, 1, 1, 1, 1, 1]}]}\n" + section + "\n")
+    with pytest.raises(RdmInputError) as e:
+        load_scenario(path, 3)
+    assert f": {field}: " in str(e.value) and "\n" not in str(e.value)
