@@ -270,3 +270,22 @@ def test_the_plant_carries_the_payload_the_controller_does_not_know(tmp_path, pl
         err[theta] = np.abs(res.log["P"] - res.log["Pt"]).max()
     assert not np.allclose(sim.plant.base_parameters.values, planar.base_parameters.values)
     assert err["nominal"] > 100 * err["plant"]
+
+
+def test_theta_of_the_scaled_model_is_the_scaled_files(tmp_path, planar):
+    """theta {mass_scale 1.3, first_moment_scale 1.2}: a^(0) is base_parameters.of the robot file with
+    every mass x 1.3 and every centre of mass x 1.2 / 1.3 written into its YAML (the inertia about the
+    CoM kept); MX3 (link 3's first moment alone) x 1.2 exactly."""
+    import yaml
+    from rdm.model import parse
+    from conftest import robot_path
+    data = yaml.safe_load(robot_path("planar3").read_text())
+    for link in data["links"]:
+        link["mass"] *= 1.3
+        link["com"] = [c * 1.2 / 1.3 for c in link["com"]]
+    want = planar.base_parameters.of(parse(data))
+    cfg = _planar_cfg(tmp_path, [(1, 0, 0)], "theta: {mass_scale: 1.3, first_moment_scale: 1.2}")
+    sim = Simulation(planar, cfg)
+    np.testing.assert_allclose(sim.theta0, want, rtol=1e-14, atol=1e-15)
+    k = planar.base_parameters.names.index("MX3")
+    assert sim.theta0[k] == pytest.approx(1.2 * planar.base_parameters.values[k], rel=1e-14)
