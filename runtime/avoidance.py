@@ -9,7 +9,10 @@ the C loop (csrc/ca.c) and a readable Python reference of every step it takes.
 The velocity-level weighted damped least squares (3.3.7-3.3.11) with the main task split into the
 tool's position and orientation, and the additional tasks as rows J_c qdot ~ Zdot_r weighted by W_c:
 joint-limit avoidance (2.4.4), static/moving obstacles (SOCA/MOCA, 3.3.12-3.3.16) and self-collision
-(SCA, the same relative row between two arm bodies, §A.4 [R]); W_v fixed or c / sigma_min (§A.3).
+(SCA, the same relative row between two arm bodies, §A.4 [R]), the optimisation task (Chapter 2's
+approach II, 2.3.22-2.3.28: joint-limit avoidance by a p-norm, or task compatibility, §B.3, §B.6) and
+a joint-combination task (Z = c^T q, S4-7); W_v fixed or c / sigma_min (§A.3). `reference` is the
+self-motion-stabilised AHIC's reference qd_r, qdd_r (§C.4) over the same tasks.
 The arm's primitives are the robot's `collision:` model (rdm/collision.py), the obstacles those of
 runtime.obstacles; every distance is exact (runtime.geometry / geometry.c).
 

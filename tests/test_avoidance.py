@@ -304,6 +304,23 @@ def test_time_varying_wv_is_c_over_sigma_min():
     assert np.any(expect < 0.012) and np.any(expect == 0.012)   # both below and at the cap
 
 
+def test_conditioning_is_of_the_active_main_task_rows():
+    """cond and sigma_min (and so a time-varying W_v) are those of the rows with wp, wo > 0: REDIESTRO's
+    position rows only (3 x 7) and the planar arm's x, y rows (2 x 3), against numpy's SVD."""
+    for name, wp, wo in (("rediestro", (1.0, 1.0, 1.0), (0.0, 0.0, 0.0)), ("planar3", (1.0, 1.0, 0.0), (0.0, 0.0, 0.0))):
+        rob = robot(name)
+        cc = ConfigurationControl(rob, Settings(wp=wp, wo=wo, wv_mode="time-varying", wv_c=0.01, wv_max=1.0,
+                                                avoidance=False, self_collision=False))
+        rows = [i for i, w in enumerate(wp + wo) if w > 0]
+        for q in np.random.default_rng(2).uniform(-1.0, 1.0, (4, rob.n)):
+            P, R, _, _ = rob.pose_jacobian_jdot(q, np.zeros(rob.n))
+            cc.step(0.0, q, line_trajectory(P, R, P, R, 1.0)[0])
+            sv = np.linalg.svd(rob.pose_jacobian_jdot(q, np.zeros(rob.n))[2][rows], compute_uv=False)
+            rec = cc.record()
+            assert rec["sigma_min"] == pytest.approx(sv[-1], rel=1e-9) and rec["cond"] == pytest.approx(sv[0] / sv[-1], rel=1e-9)
+            assert rec["wv"] == pytest.approx(min(0.01 / sv[-1], 1.0), rel=1e-9)
+
+
 def test_run_log_equals_stepping():
     rob, rng = robot("rediestro"), np.random.default_rng(2)
     obs = near_obstacles(rob, Q_ISO, rng)

@@ -1,9 +1,12 @@
-/* ca.c -- collision avoidance by configuration control (thesis Chapter 3, THESIS-SPEC §A.1-A.7).
+/* ca.c -- configuration control: collision avoidance (thesis Chapter 3, THESIS-SPEC §A.1-A.7), the
+ * optimisation and joint-combination additional tasks (Chapter 2, §B.3, §B.6; S4-7), and the
+ * self-motion-stabilised reference of Chapter 4 (§C.1, §C.4).
  *
  * Interface and layouts: ca.h. Python builds the ca_sim (runtime/avoidance.py: the robot's collision
  * model, Settings, obstacles) and has a readable reference of every step below
- * (ConfigurationControl.reference_rows / reference_step); tests/test_avoidance.py checks both against
- * finite differences, numpy's SVD and least squares. One step, top to bottom:
+ * (ConfigurationControl.reference_rows / reference_task_rows / reference_step); tests/test_avoidance.py
+ * and tests/test_task_rows.py check both against finite differences, numpy's SVD and least squares.
+ * One step, top to bottom:
  *   frames      place_frames: RT_link_frames (velocity level) or RT_link_kinematics (acceleration
  *               level: velocities and J-dot q-dot of material points), 3.3.1-3.3.2
  *   primitives  world_shape, axis_frame: every arm primitive placed in the base frame, obstacles
@@ -12,8 +15,12 @@
  *               bounds first (pair_bound: bounding spheres, separating axes, capsule hulls),
  *               geo_closest (geometry.c, exact) only where it can matter
  *   rows        add_row: J_c = -u^T (J^c_a(p_a) - J^c_b(p_b)) (3.3.13-3.3.15), W_c (3.3.16), targets
+ *   tasks       task_rows: the optimisation row Z = N_e^T dpsi/dq (opt_row, 2.3.26-2.3.28: J_c and
+ *               Jdot_c analytic from the tool Jacobian's derivatives, dP / dz) and Z = c^T q
  *   solve       ca_vel_step: (3.3.7-3.3.11) + JLA (2.4.4) + W_v (§A.3), Cholesky (rt_chol_solve)
  *   loop        ca_run: Euler q += dt qdot, one log row per step
+ *   reference   ca_reference: qd_r (2.3.19) and its time derivative qdd_r (4.3.4) for rt.c's
+ *               Slotine-Li controller; ca_point_kinematics for its second contact point
  *
  * Near-parallel axes (§A.6, Fig 3.5): as two axes turn through parallel, the critical point of two
  * overlapping flat cylinders jumps from one end of their overlap to the other (geo_closest's distance
