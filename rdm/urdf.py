@@ -299,9 +299,10 @@ def _dh_frames(ps, us, x_first, fail):
         c, w = np.cross(z, z2), ps[i + 1] - ps[i]
         t, s = np.cross(w, z2) @ c / (c @ c), np.cross(w, z) @ c / (c @ c)
         if max(abs(t), abs(s)) > FAR:
-            fail(i + 1, f"its axis is nearly parallel to the previous joint's ({math.degrees(math.asin(min(1.0, math.sqrt(c @ c)))):.2g} "
-                        f"deg apart), so their common normal is {max(abs(t), abs(s)):.3g} m away; make the axes "
-                        f"exactly parallel (rpy written with all digits) or clearly apart")
+            apart = math.degrees(math.asin(min(1.0, math.sqrt(c @ c))))
+            fail(i + 1, f"its axis is nearly parallel to the previous joint's ({apart:.2g} deg apart), so their "
+                        f"common normal is {max(abs(t), abs(s)):.3g} m away; make the axes exactly parallel (rpy "
+                        f"written with all digits) or clearly apart")
         return ps[i] + t * z, ps[i + 1] + s * z2
 
     for i in range(n):
