@@ -410,3 +410,32 @@ def test_random_chains_against_pinocchio(tmp_path):
             for f in (lambda mm, d, x: pin.crba(mm, d, x), lambda mm, d, x: pin.computeGeneralizedGravity(mm, d, x)):
                 assert rel_err(f(got, dg, q), f(want, dw, qw)) < TOL, k
             assert rel_err(pin.rnea(got, dg, q, qd, qdd), pin.rnea(want, dw, qw, qd, qdd)) < TOL, k
+
+
+@pytest.mark.parametrize("name", ["rediestro", "stanford", "rediestro_wall"])
+def test_round_trip_yaml_urdf_yaml(name, tmp_path):
+    """A description exported and imported again (world -> tool) is the same robot: tests/reference.py's
+    Pinocchio models of both agree (M less the rotor inertia the URDF cannot carry, inverse dynamics,
+    gravity, the tool pose), REDIESTRO's twists of -58.31 deg and its wall mounting included."""
+    from reference import pinocchio_model
+    model = mounted(name) if name in MOUNTS else load_model(robot_path(name))
+    path = tmp_path / f"{name}.urdf"
+    urdf.write_urdf(model, path)
+    again = urdf.model(path, "tool")
+    for m in (model, again):
+        assert m.gravity == (0.0, 0.0, -9.81)
+    a, b = pinocchio_model(model), pinocchio_model(again)
+    for pm, m in ((a, model), (b, again)):
+        pm.jointPlacements[1] = pin.SE3(np.array(m.base_rotation), np.array(m.base_position)) * pm.jointPlacements[1]
+    arm = np.array([l.motor.rotor_inertia for l in model.links])
+    da, db = a.createData(), b.createData()
+    rng = np.random.default_rng(6)
+    for _ in range(5):
+        q, qd, qdd = rng.uniform(-2, 2, model.dof), rng.normal(size=model.dof), rng.normal(size=model.dof)
+        pin.framesForwardKinematics(a, da, q)
+        pin.framesForwardKinematics(b, db, q)
+        assert np.allclose(da.oMf[a.getFrameId("tool")].homogeneous, db.oMf[b.getFrameId("tool")].homogeneous,
+                           atol=1e-12)
+        assert rel_err(pin.crba(b, db, q), pin.crba(a, da, q) - np.diag(arm)) < TOL
+        assert rel_err(pin.rnea(b, db, q, qd, qdd), pin.rnea(a, da, q, qd, qdd) - arm * qdd) < TOL
+        assert rel_err(pin.computeGeneralizedGravity(b, db, q), pin.computeGeneralizedGravity(a, da, q)) < TOL
