@@ -176,6 +176,35 @@ def test_lyapunov_function_non_increasing_with_exact_forces(tmp_path, planar):
     assert (V[0] - V[-1]) == pytest.approx(dissipated, rel=0.01)
 
 
+def test_lyapunov_function_non_increasing_in_contact_with_exact_force_measurement(tmp_path, planar):
+    """The same in contact (4.3.20 with F~ = 0): the tip pressing -20 N on a 10 kN/m plane while it
+    slides 10 cm along it, the force measured exactly (no filter, noise or ADC): V falls at every
+    instant (allowance 1e-6 V(0); measured: the smallest fall 5e-8 V(0)), 0.861 -> 0.388, and the
+    balance with int s^T K_D s holds within 1 % (measured 0.30 %)."""
+    cfg = _cfg(tmp_path, 3, textwrap.dedent("""
+        scenario: t
+        initial: {q_deg: [-20, 60, -60]}
+        duration_s: 2
+        task: {segments: [{T: 1, position: [0.05, 0, 0], orientation_flag: 0, S: '101111', M: [1, 1, 1, 1, 1, 1],
+                           B: [120, 120, 120, 1, 1, 1], K: [3600, 0, 3600, 0, 0, 0], F: [0, -20, 0, 0, 0, 0]},
+                          {T: 2, position: [-0.05, 0, 0], orientation_flag: 0, S: '101111', M: [1, 1, 1, 1, 1, 1],
+                           B: [120, 120, 120, 1, 1, 1], K: [3600, 0, 3600, 0, 0, 0], F: [0, -20, 0, 0, 0, 0]}]}
+        environment: {surface: {frame: C, point: [0, -0.01, 0], normal: [0, 1, 0], stiffness: 10000}}
+        """) + IDEAL.format(plant_hz=20000, payload=", payload: {mass_kg: 2, com: [0.05, 0, 0]}") + textwrap.dedent("""
+        controller: {mode: slotine-li, rate_hz: 10000, wp: [1000, 1000, 0], wo: 0, wv: 1, theta: nominal, gamma: 5,
+                     projection: none}
+        """))
+    sim = Simulation(planar, cfg)
+    res = sim.run()
+    assert res.fault is None
+    assert res.log["F"][-1, 1] == pytest.approx(-20.0, rel=0.01) and res.log["F"][:, 1].min() < -20.0
+    V, D = _lyapunov(planar, res, sim, 5.0, 50.0)
+    assert np.max(np.diff(V)) < 1e-6 * V[0]
+    assert V[-1] < 0.5 * V[0]
+    dissipated = np.sum(0.5 * (D[1:] + D[:-1]) * np.diff(res.t))
+    assert (V[0] - V[-1]) == pytest.approx(dissipated, rel=0.01)
+
+
 def test_estimates_converge_under_excitation_and_stay_in_the_box(tmp_path, planar):
     """Repeated point-to-point motions over the plane: the prediction error Y(q, qd, qd_r, qdd_r) a~ of
     the estimates falls (RMS over the last second below 30 % of the first second's; measured 5.6 -> 1.1
