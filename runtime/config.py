@@ -71,8 +71,8 @@ parameters (robot.base_parameters): `nominal` the robot file's, `plant` the true
 payload: the payload robot's), a mapping: the file's with every link mass scaled by mass_scale and every
 first moment m c by first_moment_scale (inertia about the CoM unchanged). The projection keeps each
 estimate a^_i in the box |a^_i - a_i(0)| <= relative |a_i(0)| + absolute (SI units of the parameter),
-and a base parameter made only of masses, diagonal inertias and armatures with positive coefficients
-(robot.base_parameters.regrouping) at >= 0.
+and a base parameter made only of masses, diagonal inertias, armatures and friction coefficients with
+positive coefficients (robot.base_parameters.regrouping) at >= 0.
 
 The log (runtime.layout.log_columns) has, besides the columns of every mode, qd_r and s (n: the
 reference rate and s = qd - qd_r of slotine-li; 0 otherwise), a_hat (p: the parameter estimates of

@@ -84,14 +84,15 @@ def controller_theta(robot, plant, theta, source: str) -> np.ndarray:
     return np.asarray(bp.of(scaled_model(robot.model, theta["mass_scale"], theta["first_moment_scale"])), float)
 
 
-POSITIVE_PHYSICAL = ("XX", "YY", "ZZ", "M", "Ia")    # inertias about the joint frame's axes, masses, armatures
+POSITIVE_PHYSICAL = ("XX", "YY", "ZZ", "M", "Ia", "FV", "FC")   # inertias about the joint frame's axes,
+# masses, armatures, viscous and Coulomb friction coefficients (the regressor's friction columns)
 
 
 def parameter_bounds(robot, a0: np.ndarray, projection) -> tuple[np.ndarray, np.ndarray]:
     """The projection box of the adaptation (runtime.config): |a_k - a0_k| <= relative |a0_k| + absolute,
     and a_k >= 0 for a base parameter whose regrouping has only positive coefficients on masses,
-    diagonal inertias and armatures (Khalil's M, XX, YY, ZZ, Ia: a positive combination of positive
-    physical parameters); no projection: unbounded."""
+    diagonal inertias, armatures and friction coefficients (Khalil's M, XX, YY, ZZ, Ia; FV, FC: a
+    positive combination of positive physical parameters); no projection: unbounded."""
     if projection is None:
         return np.full(len(a0), -np.inf), np.full(len(a0), np.inf)
     half = projection["relative"] * np.abs(a0) + projection["absolute"]
