@@ -42,8 +42,9 @@ a bad file gets a one-line `RdmInputError` naming the line and the field.
                  jla: {enabled, margin_deg, buffer_deg, w0, kp, kv}, dt_max_s: 0.05,
                  # slotine-li (C.4, C.5): the ACT X^t integrated like the modified AHIC's target (4.3.10),
                  # Xd^r = Xd^t - Lambda (X - X^t) (4.3.12), qd_r, qdd_r by configuration control
-                 # (2.3.19, 4.3.4; wp, wo, wv its weights), s = qd - qd_r, tau = Y a^ - K_D s - J^T F^
-                 # (4.3.14/4.3.16), a^-dot = -Gamma Y^T s (4.3.19) when gamma > 0; W_v one value (wv
+                 # (2.3.19, 4.3.4; wp, wo, wv its weights), s = qd - qd_r, tau = Y a^ - K_D s + J^T F^
+                 # (4.3.14/4.3.16 with F^ the measured force BY the robot, THESIS-SPEC 0.5; the thesis'
+                 # -J^T F^e is the same term), a^-dot = -Gamma Y^T s (4.3.19) when gamma > 0; W_v one value (wv
                  # scalar or all equal), the JLA the avoidance section's (velocity level; no jla key here)
                  lambda_x: 10 | [6] (1/s, [position, orientation]), kd: 50 | [n] (N m s/rad),
                  gamma: 0 | [p] (0: fixed parameters), theta: plant | nominal | {mass_scale: 1,
