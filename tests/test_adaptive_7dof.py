@@ -66,3 +66,57 @@ def test_payload_bad_input(kw, field):
     with pytest.raises(RdmInputError) as e:
         payload.plant_robot(get_robot("planar3", "casadi"), **kw)
     assert e.value.field == field and "\n" not in str(e.value)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    from runtime.scenarios import run_scenario
+    out = tmp_path_factory.mktemp("adaptive-7dof")
+    s = run_scenario("adaptive-7dof", out=out, quiet=True)
+    assert (out / "adaptive-7dof_measures.png").is_file()
+    logs = {v: dict(np.load(out / f"log_{v}.npz")) for v in s["runs"]}
+    return s["runs"], logs
+
+
+FREE, CONTACT = 5, 8      # the last cycle's free-space excursion (segment 6) and 60 N contact (segment 9)
+
+
+def _errors(entry):
+    se = entry["segment_errors"]
+    return se[FREE]["rms_position_error_m"], se[CONTACT]["rms_force_error_n"]
+
+
+def test_adaptive_reaches_the_exact_model(runs):
+    """Acceptance (issue 10): in the last cycle the adaptive run's free-space tracking and contact-force
+    errors (RMS) are within 20 % of the exact model's, and the wrong model's are over 3x larger; the
+    parameter-estimate error falls (below 80 % of its start); the exact model's is zero."""
+    summary, _ = runs
+    exact, wrong, adaptive = (_errors(summary[v]) for v in ("exact-model", "wrong-model", "adaptive"))
+    for k in range(2):
+        assert adaptive[k] <= 1.2 * exact[k]
+        assert wrong[k] > 3 * adaptive[k]
+    a = summary["adaptive"]
+    assert a["parameter_error_final"] < 0.8 * a["parameter_error_initial"]
+    assert summary["exact-model"]["parameter_error_max"] == pytest.approx(0.0, abs=1e-9)
+    assert all(summary[v]["fault"] is None for v in summary)
+
+
+def test_estimates_bounded_under_noise(runs):
+    """+-15 N sensor noise: every estimate stays finite and inside the projection box at every instant,
+    and the adaptive run's errors stay within 1.5x of what the same noise does to the exact model (the
+    noise, not the adaptation, sets them)."""
+    from runtime.loop import controller_theta, parameter_bounds
+    from runtime.scenarios import load
+    summary, logs = runs
+    robot = get_robot("rediestro", "casadi")
+    cfg = {c.name: c for c in load("adaptive-7dof", robot).runs}["adaptive-noise"]
+    plant = payload.plant_robot(robot, **{"mass_kg": cfg.plant["payload"]["mass_kg"],
+                                          "com_tool": cfg.plant["payload"]["com"],
+                                          "inertia_com": cfg.plant["payload"]["inertia"]})
+    a0 = controller_theta(robot, plant, cfg.controller["theta"], cfg.source)
+    lo, hi = parameter_bounds(robot, a0, cfg.controller["projection"])
+    a_hat = logs["adaptive-noise"]["a_hat"]
+    assert np.all(np.isfinite(a_hat))
+    assert np.all(a_hat >= lo - 1e-12) and np.all(a_hat <= hi + 1e-12)
+    noisy, reference = _errors(summary["adaptive-noise"]), _errors(summary["exact-model-noise"])
+    assert noisy[0] < 1.5 * reference[0] and noisy[1] < 1.5 * reference[1]

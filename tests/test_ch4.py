@@ -179,3 +179,33 @@ def test_self_motion_s4_6(runs):
         _main_task_held(entry)
     assert ahic["null_space_rate_final"] > 0.1
     assert stab["null_space_rate_final"] < 1e-6
+
+
+def test_adaptive_s4_7(runs):
+    """S4-7: the adaptive AHIC with the q3 task holds q3 at -85 deg (within 0.05 deg over the last
+    second); without it q3 stays where the arm leaves it (> 10 deg away); position and force errors
+    converge (final < 1e-4 m, < 0.01 N) from parameters 30 % off."""
+    summary, logs = runs("ch4-adaptive")
+    on, off = summary["runs"]["task_on"], summary["runs"]["task_off"]
+    L = logs["task_on"]
+    q3 = L["q"][:, 2][L["t"] > L["t"][-1] - 1.0] / DEG
+    assert np.max(np.abs(q3 + 85.0)) < 0.05
+    assert abs(logs["task_off"]["q"][-1, 2] / DEG + 85.0) > 10.0
+    for entry in (on, off):
+        assert entry["fault"] is None
+        seg = entry["segment_errors"][0]
+        assert seg["final_position_error_m"] < 1e-4 and seg["final_force_error_n"] < 0.01
+        assert entry["s_norm_final"] < 1e-4
+        assert entry["parameter_error_initial"] > 1.0            # it started wrong
+
+
+def test_adaptive_noise_s4_8(runs):
+    """S4-8: +-15 N uniform noise on the measured force: the force error grows markedly (RMS over
+    2-3 s over 100x the noise-free run's) while the position error stays small (RMS below 2 mm)."""
+    _, logs = runs("ch4-adaptive-noise")
+    rms = {}
+    for v, L in logs.items():
+        m = (L["t"] > 2.0) & (L["t"] < 3.0)
+        rms[v] = (np.sqrt(np.mean((L["F"][m, 1] + 100.0) ** 2)), np.sqrt(np.mean((L["P"][m, 0] - L["Pd"][m, 0]) ** 2)))
+    assert rms["noise"][0] > 100 * rms["exact_force"][0] and rms["noise"][0] > 0.5
+    assert rms["noise"][1] < 2e-3

@@ -10,11 +10,15 @@
 #   fixed (gamma 0);
 # - adaptive: starting from wrong-model's parameters, a^-dot = -Gamma Y^T s (4.3.19) with projection;
 # - adaptive-noise: adaptive with +-15 N uniform noise on the measured force (4.3.20-4.3.22: s then
-#   settles in a residual set ~ delta / k_D, the estimates must stay bounded).
+#   settles in a residual set ~ delta / k_D, the estimates must stay bounded); exact-model-noise: the
+#   same noise on the exact model, the reference for what the noise alone does (through the ACT,
+#   whose free axes have Table 5-3's m^d = 1 kg, and the J^T F^ feed-forward).
 # Chosen (nothing of this is in the thesis):
 # - Lambda_x 10 1/s (position and orientation); K_D = about 20 M_ii(q0) (a time constant M_ii / K_D of
 #   0.05 s: 400, 1200, 1200, 1200, 70, 50, 5 N m s/rad); Gamma 2 I (SI units of each base parameter);
-#   projection config.py's default box (relative 1, absolute 0.05).
+#   the projection box |a^_k - a^_k(0)| <= 2 |a^_k(0)| + 0.5 (relative 2, absolute 0.5, SI), positive-
+#   only ones >= 0: the unknown payload changes link 7's parameters by more than their own size (with
+#   relative 1, absolute 0.05 the adaptive run ends at 19 mm free-space error, wrong-model's 22 mm).
 # - the payload: 2 kg, centre 50 mm along x_T, inertia of a 2 kg, 50 mm x 100 mm cylinder about it.
 # - the plant without joint friction (the inertial model error is the subject; friction compensation
 #   is ch5-ldpd's), with the actuators (DAC, current limits) and encoders of Tables B-5/B-6; JR3
@@ -43,10 +47,12 @@ controller:
   kd: [400, 1200, 1200, 1200, 70, 50, 5]
   gamma: 0
   theta: {mass_scale: 1.3, first_moment_scale: 1.3}
+  projection: {relative: 2, absolute: 0.5}
 variants:
   exact-model: {controller: {theta: plant}}
   wrong-model: {}
   adaptive: {controller: {gamma: 2}}
   adaptive-noise: {controller: {gamma: 2}, sensor: {noise_n: 15}}
+  exact-model-noise: {controller: {theta: plant}, sensor: {noise_n: 15}}
 plot: force
 measure: [errors, adaptive]

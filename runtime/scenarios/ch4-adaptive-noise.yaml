@@ -17,7 +17,7 @@ environment:
 plant: {model: dynamic, rate_hz: 4000, friction: false, actuators: false, encoders: false}
 sensor: {filter: none, adc: false, noise_n: 15}
 controller: {mode: slotine-li, rate_hz: 1000, wp: [1000, 1000, 0], wo: 0, wv: 1, lambda_x: 10, kd: 50,
-             gamma: 5, theta: {mass_scale: 1.3, first_moment_scale: 1.3}}
+             gamma: 5, theta: {mass_scale: 1.3, first_moment_scale: 1.3}, projection: {relative: 2, absolute: 0.5}}
 avoidance: {wp: [1, 1, 0], wo: [0, 0, 0], self_collision: false, angle_c: [0, 0, 1], angle: -1.4835298641951802,
             angle_w: 1000, angle_k: 10}
 variants:

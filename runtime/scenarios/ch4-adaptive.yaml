@@ -11,7 +11,7 @@
 #   link is on the arm's side of it; q0 = 89.39, -47.57, -71.81 deg (tool angle -30 deg, elbow up).
 # - the controller's initial parameters the robot file's with every link mass and first moment
 #   +30 % (the error of adaptive-7dof), Gamma 5 I (SI units of each base parameter), the projection
-#   box relative 1, absolute 0.05 (config.py's default); Lambda_x 10 1/s, K_D 50 N m s/rad (as
+#   box |a^_k - a^_k(0)| <= 2 |a^_k(0)| + 0.5 (as adaptive-7dof.yaml); Lambda_x 10 1/s, K_D 50 N m s/rad (as
 #   ch4-self-motion.yaml); angle_w 1000 (= W_e), angle_k 10 1/s; the configuration control's main
 #   rows x and y (wp [1, 1, 0], wo 0) for N_e and the reference.
 # - arm, impedance, K_e, plant: as ch4-jla.yaml.
@@ -27,7 +27,7 @@ environment:
 plant: {model: dynamic, rate_hz: 4000, friction: false, actuators: false, encoders: false}
 sensor: {filter: none, adc: false}
 controller: {mode: slotine-li, rate_hz: 1000, wp: [1000, 1000, 0], wo: 0, wv: 1, lambda_x: 10, kd: 50,
-             gamma: 5, theta: {mass_scale: 1.3, first_moment_scale: 1.3}}
+             gamma: 5, theta: {mass_scale: 1.3, first_moment_scale: 1.3}, projection: {relative: 2, absolute: 0.5}}
 avoidance: {wp: [1, 1, 0], wo: [0, 0, 0], self_collision: false, angle_c: [0, 0, 1], angle: -1.4835298641951802,
             angle_w: 1000, angle_k: 10}
 variants:

@@ -6,8 +6,8 @@ the rest of the file is runtime/config.py's format).
 
 - joints: each joint's minimum and maximum [deg] over the run (S4-1: min q3).
 - errors: the main task's position error along the impedance-controlled axes of {C} and the force
-  error along the force-controlled one (true force), max |.| after SETTLE_S and mean |.| over the last
-  TAIL_S, per segment (first and last: adaptive-7dof).
+  error along the force-controlled one (true force), max |.| and RMS after SETTLE_S and mean |.| over
+  the last TAIL_S, per segment (first and last: adaptive-7dof).
 - compatibility: the force transfer ratio along u = the surface normal, alpha^2 = 1 / (u^T J J^T u)
   (2.4.15-2.4.16, J the tool's linear Jacobian, base axes; THESIS-SPEC B.6) and the joint-torque norm
   |tau| over time, alpha^2 at the start, both at SETTLE_S (force built) and at the end (S4-4).
@@ -78,8 +78,10 @@ def errors(robot, res) -> tuple[dict, dict]:
         ep_all[m], ef_all[m] = ep[m], ef[m]
         late = m & (t >= t0 + SETTLE_S)
         d = {"segment": k + 1, "max_position_error_m": float(ep[late].max()) if late.any() and pos else None,
+             "rms_position_error_m": float(np.sqrt(np.mean(ep[late] ** 2))) if late.any() and pos else None,
              "final_position_error_m": _tail(t[m], ep[m]) if m.any() and pos else None,
              "max_force_error_n": float(ef[late].max()) if late.any() and frc else None,
+             "rms_force_error_n": float(np.sqrt(np.mean(ef[late] ** 2))) if late.any() and frc else None,
              "final_force_error_n": _tail(t[m], ef[m]) if m.any() and frc else None}
         segs.append(d)
     return {"segment_errors": segs}, {"position error [m]": ep_all, "force error [N]": ef_all}
