@@ -189,8 +189,9 @@ def test_point_kinematics_equals_the_robots():
 
 
 def reference_setup():
-    """The planar arm with JLA, a moving obstacle close to link 3 (a collision row) and jla-p."""
-    ball = Obstacle("ball", "sphere", (1.05, 0.9, 0.0), (1.05, 0.9, 0.0), 0.08, 0.4, amp=(0.05, 0.03, 0.0),
+    """The planar arm with JLA, a moving ball beside link 1 (a collision row: gap 28 .. 107 mm along the
+    path, inside its 0.35 m margin, Colbaugh weights below their cap) and jla-p."""
+    ball = Obstacle("ball", "sphere", (0.3, 0.0, 0.0), (0.3, 0.0, 0.0), 0.05, 0.4, amp=(0.05, 0.03, 0.0),
                     omega=2.0)
     s = Settings(**PLANAR, wv=0.05, jla=True, wc_mode="colbaugh", self_collision=False, opt="jla-p", opt_p=4.0)
     return ConfigurationControl(get_robot("planar3", "casadi"), s, [ball])
@@ -232,13 +233,15 @@ def test_reference_velocity_is_the_weighted_least_squares():
 
 def test_reference_acceleration_is_the_time_derivative_of_the_reference_velocity():
     """qdd_r (4.3.4 with the Jdot^T and Wdot terms) equals the central difference in time of qd_r along
-    a smooth path (q, qd consistent; xr, ar consistent) with JLA, a collision row and jla-p active."""
+    a smooth path (q, qd consistent; xr, ar consistent) with JLA (q3 in its buffer from 1.75 to 2.75 s), a
+    collision row and jla-p active."""
     cc = reference_setup()
+    assert any(cc.jla_weight(2, path(t)[0][2])[0] > 0 for t in (2.0, 2.5))
     for t in np.linspace(0.0, 3.0, 13):
         qd_r, qdd_r = cc.reference(t, *path(t))
         h = 1e-5
         fd = (cc.reference(t + h, *path(t + h))[0] - cc.reference(t - h, *path(t - h))[0]) / (2 * h)
-        assert np.abs(qdd_r - fd).max() < 1e-5 * max(1.0, np.abs(fd).max()), t
+        assert np.abs(qdd_r - fd).max() < 1e-8 * max(1.0, np.abs(fd).max()), t     # measured <= 5e-10
 
 
 def test_bad_task_settings_are_one_line_errors():

@@ -989,6 +989,41 @@ int ca_point_kinematics(const ca_sim *c, const double *q, const double *qd, int 
     return 0;
 }
 
+/* The velocity-level normal equations of (2.3.19) / (3.3.7-3.3.9): with the main-task rows J (6 x N,
+ * weights we, targets x), nr additional rows Jr (weights wr, targets zr), W_v = wv I and the JLA rows
+ * e_i of (2.4.4) (weight W_c,i, target jl_kc (q_m,i - q_i)):
+ *   A = sum_k we_k J_k^T J_k + sum_r wr_r Jr_r^T Jr_r + W_v + W_JLA,  b = the same sums times the targets. */
+static void normal_equations(const ca_sim *c, const double *q, const double *J, const double *we, const double *x,
+                             int nr, const double *Jr, const double *wr, const double *zr, double wv, double *A,
+                             double *b)
+{
+    int i, j, k;
+    for (i = 0; i < N; i++) {
+        b[i] = 0.0;
+        for (j = 0; j < N; j++) A[i * N + j] = 0.0;
+    }
+    for (k = 0; k < 6; k++)
+        for (i = 0; i < N; i++) {
+            double wji = we[k] * J[k * N + i];
+            b[i] += wji * x[k];
+            for (j = 0; j < N; j++) A[i * N + j] += wji * J[k * N + j];
+        }
+    for (k = 0; k < nr; k++)
+        for (i = 0; i < N; i++) {
+            double wji = wr[k] * Jr[k * N + i];
+            b[i] += wji * zr[k];
+            for (j = 0; j < N; j++) A[i * N + j] += wji * Jr[k * N + j];
+        }
+    for (i = 0; i < N; i++) {
+        A[i * N + i] += wv;
+        if (c->jla) {
+            double qm, wj = ca_jla_weight(c->jl_lo[i], c->jl_hi[i], c->jl_buf, c->jl_w0, q[i], &qm);
+            A[i * N + i] += wj;
+            b[i] += wj * c->jl_kc * (qm - q[i]);
+        }
+    }
+}
+
 /* d/dt of the JLA weight (2.4.4) of joint i at q moving at qd: w0/4 (1 + cos(pi d / buf)) with d the
  * distance to the nearer limit (d' = -qd above the upper buffer edge, +qd below the lower), 0 outside
  * the buffers and past the limit (w0/2 there). */
@@ -1062,28 +1097,7 @@ int ca_reference(ca_sim *c, double t, const double *q, const double *qd, const d
         for (i = 0; i < 3; i++) Jd[i * N + k] = x[i], Jd[(3 + i) * N + k] = y[i];
     }
     for (i = 0; i < 3; i++) we[i] = c->wp[i], we[3 + i] = c->wo[i];
-    /* A_v and qd_r (2.3.19) */
-    for (i = 0; i < N; i++) {
-        qd_r[i] = 0.0;
-        for (j = 0; j < N; j++) A[i * N + j] = i == j ? c->wv : 0.0;
-    }
-    for (k = 0; k < 6; k++)
-        for (i = 0; i < N; i++) {
-            double wji = we[k] * J[k * N + i];
-            qd_r[i] += wji * xr[k];
-            for (j = 0; j < N; j++) A[i * N + j] += wji * J[k * N + j];
-        }
-    for (r = 0; r < nr; r++)
-        for (i = 0; i < N; i++) {
-            double wji = wr[r] * Jr[r * N + i];
-            qd_r[i] += wji * zr[r];
-            for (j = 0; j < N; j++) A[i * N + j] += wji * Jr[r * N + j];
-        }
-    for (i = 0; c->jla && i < N; i++) {
-        double ql, wj = ca_jla_weight(c->jl_lo[i], c->jl_hi[i], c->jl_buf, c->jl_w0, q[i], &ql);
-        A[i * N + i] += wj;
-        qd_r[i] += wj * c->jl_kc * (ql - q[i]);
-    }
+    normal_equations(c, q, J, we, xr, nr, Jr, wr, zr, c->wv, A, qd_r);      /* A_v, qd_r (2.3.19) */
     memcpy(A2, A, sizeof A);
     if (rt_chol_solve(A, N, qd_r) != 0) {
         snprintf(c->msg, sizeof c->msg, "ca_reference: A_v is not positive definite at t = %g s", t);
@@ -1128,7 +1142,7 @@ int ca_vel_step(ca_sim *c, double t, const double *q, const double *traj_row, do
     double J[6 * N], sv[6], A[N * N], Jr[CA_MAX_ROWS * N], wr[CA_MAX_ROWS], zr[CA_MAX_ROWS];
     double xr[6], wt[6];
     const double *P, *R = NULL, *Rd = traj_row + CT_R;
-    int i, j, k, nr;
+    int i, k, nr;
     place_frames(q, NULL, &f);
     P = f.o + 3 * N, R = f.R + 9 * N;
     main_jacobian(c, &f, J);
@@ -1164,30 +1178,7 @@ int ca_vel_step(ca_sim *c, double t, const double *q, const double *traj_row, do
         xr[3 + i] = traj_row[CT_W + i] + c->kpo * c->eo[i];       /* Omega_r (3.3.11) */
         wt[i] = c->wp[i], wt[3 + i] = c->wo[i];
     }
-    for (i = 0; i < N; i++) {
-        qdot[i] = 0.0;
-        for (j = 0; j < N; j++) A[i * N + j] = 0.0;
-    }
-    for (k = 0; k < 6; k++)
-        for (i = 0; i < N; i++) {
-            double wji = wt[k] * J[k * N + i];
-            qdot[i] += wji * xr[k];
-            for (j = 0; j < N; j++) A[i * N + j] += wji * J[k * N + j];
-        }
-    for (k = 0; k < nr; k++)
-        for (i = 0; i < N; i++) {
-            double wji = wr[k] * Jr[k * N + i];
-            qdot[i] += wji * zr[k];
-            for (j = 0; j < N; j++) A[i * N + j] += wji * Jr[k * N + j];
-        }
-    for (i = 0; i < N; i++) {
-        A[i * N + i] += c->wv_now;
-        if (c->jla) {
-            double qm, wj = ca_jla_weight(c->jl_lo[i], c->jl_hi[i], c->jl_buf, c->jl_w0, q[i], &qm);
-            A[i * N + i] += wj;
-            qdot[i] += wj * c->jl_kc * (qm - q[i]);
-        }
-    }
+    normal_equations(c, q, J, wt, xr, nr, Jr, wr, zr, c->wv_now, A, qdot);
     if (rt_chol_solve(A, N, qdot) != 0) {
         snprintf(c->msg, sizeof c->msg, "the configuration-control matrix is not positive definite at t = %g s", t);
         return -1;
