@@ -173,8 +173,8 @@ def _settings(top: Fields, robot):
             kw[base] = st.string(key, default, CHOICES.get(base))
         elif base in ("jla_lower", "jla_upper"):
             kw[base] = _limits(st, key, robot, base, scale)
-        elif base in JOINT_VECTORS:
-            kw[base] = tuple(np.array(st.vector(key, robot.dof, broadcast=True)) * scale)
+        elif base in JOINT_VECTORS:                      # null: the default (off / all ones)
+            kw[base] = None if st.obj[key] is None else tuple(np.array(st.vector(key, robot.dof, broadcast=True)) * scale)
         elif np.ndim(default) == 0:
             kw[base] = st.number(key) * scale
         else:
