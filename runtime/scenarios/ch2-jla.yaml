@@ -18,8 +18,10 @@
 #  * the closed-loop reference Pdot_r = Pdot^d + K_pp (P^d - P), K_pp = 10 1/s (Ch. 3's value);
 #  * JLA's velocity target Zdot_r = K_c (q_m - q), K_c = 10 1/s = K_pp;
 #  * approach II: W_c = 10 (= W_e: the same priority as the main task) and Zdot_r = -K_z Z with
-#    K_z = 10 1/s (= K_pp); the same W_e, W_v as approach I. (With W_c = 30 or 100 the minimum margins
-#    of p = 4 and p = 6 become equal, ~6 deg apart from p = 2's; see the report.)
+#    K_z = 10 1/s (= K_pp); the same W_e, W_v as approach I. Measured sensitivity (joint margins,
+#    deg): with W_c = 30 or 100, p = 4 and p = 6 both follow psi's minimum on the self-motion manifold
+#    and end alike (21.6, 3.4, 4.9), p = 2 1.0 deg from q3's limit; with W_c = 3, p = 2 and p = 6 let
+#    q3 1.6 and 1.4 deg past its limit (the row too weak against W_v = 5), p = 4 keeps 3.8 deg.
 # Acceptance (tests/test_ch2.py): none q3 < -75 deg; inequality and opt-* no violation beyond the
 # least-squares compromise of a finite W_0 (inequality settles 0.1 deg past q3's limit: the row Z^d =
 # q_m at W_0 / 2 = 50 against the main task, stated, not hidden); opt-p2 enters the 5 deg buffer; the
