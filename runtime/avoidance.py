@@ -51,8 +51,9 @@ class Settings:
     - wp, wo (1, 1, 1): W_P, W_O diagonals (base axes); 0 switches a sub-task off (Fig 3.12).
     - kpp, kpo 10 1/s: K_pp, K_po of (3.3.10-3.3.11) (THESIS-SPEC §A.9's reproduction of S3-4).
     - wv_mode 'fixed' with wv 0.01 (§A.9: 0.001-0.01 reproduces q4 >= 80 deg and the conditioning);
-      'time-varying': W_v = (wv_c / sigma_min) I, sigma_min of the active rows of [J_P; J_O], capped at wv_max; wv_c 0.00337 = wv times
-      sigma_min at q_iso (0.337 in m/rad), wv_max 0.1 = 10 wv (§A.3 [R]).
+      'time-varying': W_v = (wv_c / sigma_min) I capped at wv_max, sigma_min of the active rows of
+      [J_P; J_O] (wp, wo > 0); wv_c 0.00337 = wv times sigma_min at q_iso (0.337 in m/rad), wv_max
+      0.1 = 10 wv (§A.3 [R]).
     - jla False; jla_lower/jla_upper (n,) rad, None: the robot's joint limits; jla_buffer 5 deg and
       jla_w0 100 (the thesis' planar values, Sec. 2.4.1.5); jla_kc 10 1/s: Zdot_r,i = kc (q_m,i - q_i).
     - wc_mode 'fixed' with wc 1e4, or 'colbaugh': W_c = k (1/g^2 - 1/m^2) (3.3.16) with colbaugh_k
@@ -437,7 +438,8 @@ class ConfigurationControl:
                 "opt_z": c.opt_z, "opt_index": c.opt_index, "angle_z": c.angle_z}
 
     def rows(self, t: float, q, qd=None, level: int = 0):
-        """(J (m, n), w (m,), target (m,)) of the active collision rows at (t, q, qd) (C, ca_rows)."""
+        """(J (m, n), w (m,), target (m,)) of the active additional-task rows at (t, q, qd): the collision
+        rows, then the optimisation and joint-combination rows (C, ca_rows)."""
         q = self._vec(q, self.n, "q")
         qd = self._vec(qd if qd is not None else np.zeros(self.n), self.n, "qd")
         m = LIMITS["CA_MAX_ROWS"]
@@ -672,8 +674,8 @@ class ConfigurationControl:
                 wj, qm = self.jla_weight(i, q[i])
                 A[i, i] += wj
                 b[i] += wj * s.jla_kc * (qm - q[i])
-        return A, b, {"P": P, "ep": ep, "eo": eo, "wv": wv, "sigma_min": sv[-1], "cond": sv[0] / sv[-1] if sv[-1] > 0 else 1e300,
-                      "Pr": Pr, "Or": Or, "wv_matrix": wv * np.eye(self.n), "tasks": tasks, **rows}
+        return A, b, {"P": P, "ep": ep, "eo": eo, "wv": wv, "sigma_min": sv[-1],
+                      "cond": sv[0] / sv[-1] if sv[-1] > 0 else 1e300, "Pr": Pr, "Or": Or, "wv_matrix": wv * np.eye(self.n), "tasks": tasks, **rows}
 
     def reference_step(self, t: float, q, traj_row) -> np.ndarray:
         """qdot = A^-1 b of `reference_system`."""

@@ -317,7 +317,8 @@ def test_conditioning_is_of_the_active_main_task_rows():
             cc.step(0.0, q, line_trajectory(P, R, P, R, 1.0)[0])
             sv = np.linalg.svd(rob.pose_jacobian_jdot(q, np.zeros(rob.n))[2][rows], compute_uv=False)
             rec = cc.record()
-            assert rec["sigma_min"] == pytest.approx(sv[-1], rel=1e-9) and rec["cond"] == pytest.approx(sv[0] / sv[-1], rel=1e-9)
+            assert rec["sigma_min"] == pytest.approx(sv[-1], rel=1e-9)
+            assert rec["cond"] == pytest.approx(sv[0] / sv[-1], rel=1e-9)
             assert rec["wv"] == pytest.approx(min(0.01 / sv[-1], 1.0), rel=1e-9)
 
 

@@ -1,10 +1,11 @@
 """The additional-task rows of configuration control beyond collisions (csrc/ca.c, runtime/avoidance.py),
 proven independently: the optimisation task (2.3.22-2.3.28; jla-p 2.4.7-2.4.8, task compatibility
 2.4.15-2.4.16) and the joint-combination task, their J_c against central differences of Z(q), their
-bias Jdot_c qd against second differences, Z = 0 at the minimiser of psi on the planar arm's self-motion
-manifold (golden-section search in numpy), the C against the numpy reference, the force ellipsoid's major axis against numpy's
-eigh (B.6: the SMALLEST eigenvalue of J J^T), and ca_reference (C.4) against numpy's least squares and
-a central difference in time; ca_point_kinematics against the robot's point kinematics."""
+bias Jdot_c qd against second differences, Z = 0 at the minimiser of psi on the planar arm's
+self-motion manifold (golden-section search in numpy), the C against the numpy reference, the force
+ellipsoid's major axis against numpy's eigh (B.6: the SMALLEST eigenvalue of J J^T), and ca_reference
+(C.4) against numpy's least squares and a central difference in time; ca_point_kinematics against the
+robot's point kinematics."""
 import math
 
 import numpy as np
@@ -227,7 +228,8 @@ def test_reference_velocity_is_the_weighted_least_squares():
         y.append(np.zeros(3))
         x = np.linalg.lstsq(np.vstack(M), np.concatenate(y), rcond=None)[0]
         assert np.abs(qd_r - x).max() < 1e-7 * max(1.0, np.abs(x).max())     # the reference J_c: 1e-9
-        seen |= {"collision" if len(rows["w"]) else "", "jla" if any(cc.jla_weight(i, q[i])[0] for i in range(3)) else ""}
+        seen |= {"collision" if len(rows["w"]) else "",
+                 "jla" if any(cc.jla_weight(i, q[i])[0] for i in range(3)) else ""}
     assert {"collision", "jla"} <= seen
 
 

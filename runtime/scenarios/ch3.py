@@ -174,7 +174,8 @@ def _settings(top: Fields, robot):
         elif base in ("jla_lower", "jla_upper"):
             kw[base] = _limits(st, key, robot, base, scale)
         elif base in JOINT_VECTORS:                      # null: the default (off / all ones)
-            kw[base] = None if st.obj[key] is None else tuple(np.array(st.vector(key, robot.dof, broadcast=True)) * scale)
+            kw[base] = (None if st.obj[key] is None
+                        else tuple(np.array(st.vector(key, robot.dof, broadcast=True)) * scale))
         elif np.ndim(default) == 0:
             kw[base] = st.number(key) * scale
         else:
