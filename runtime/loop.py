@@ -266,6 +266,10 @@ class Simulation:
         if cfg.avoidance is not None or ctrl["mode"] == "slotine-li" or cfg.contact2 is not None:
             # collision rows (ca_rows, level 1) in the RR; slotine-li: the reference (ca_reference); the
             # second contact's point kinematics (ca_point_kinematics)
+            if model.collision is None and cfg.avoidance is None:
+                what = "controller.mode" if ctrl["mode"] == "slotine-li" else "environment.contact2"
+                raise RdmInputError(what, f"is computed by the configuration controller (runtime.avoidance), which "
+                                          f"needs the robot's collision: section; {robot.name} has none", cfg.source)
             self.avoidance = ConfigurationControl(robot, self._ca_settings(), cfg.obstacles, cfg.source, cflags)
             s.ca = self.avoidance.c
         if ctrl["mode"] == "slotine-li":

@@ -279,6 +279,15 @@ def test_loop_refuses_what_it_cannot_run(tmp_path, planar):
         """)
     with pytest.raises(RdmInputError, match=r"plant.payload: needs controller.mode slotine-li"):
         Simulation(planar, cfg)
+    import yaml
+    import rdm
+    from rdm.model import parse
+    from conftest import robot_path
+    data = yaml.safe_load(robot_path("planar3").read_text())
+    data.pop("collision")
+    bare = rdm.load(parse(data), out=tmp_path / "generated")
+    with pytest.raises(RdmInputError, match=r"controller.mode: .* needs the robot's collision: section"):
+        Simulation(bare, _planar_cfg(tmp_path, [(1, 0, 0)], "theta: nominal"))
 
 
 def test_the_plant_carries_the_payload_the_controller_does_not_know(tmp_path, planar):
