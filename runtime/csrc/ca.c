@@ -231,6 +231,15 @@ static void main_jacobian(const ca_sim *c, const frames *f, double *J)
     }
 }
 
+/* W_e = diag(wp, wo) of the main task's six rows [J_P; J_O] into we; returns how many are active (> 0). */
+static int main_weights(const ca_sim *c, double *we)
+{
+    int i, m = 0;
+    for (i = 0; i < 3; i++) we[i] = c->wp[i], we[3 + i] = c->wo[i];
+    for (i = 0; i < 6; i++) m += we[i] > 0.0;
+    return m;
+}
+
 /* ------------------------------------------------------------------ building blocks (also tests) */
 double ca_jla_weight(double lo, double hi, double buf, double w0, double q, double *qlim)
 {
@@ -803,14 +812,15 @@ static int opt_row(ca_sim *c, const frames *f, const double *q, const double *qd
 {
     kin K;
     int act[6], m = 0, i, j, l;
-    double R0[N - 1][N], Rl[N - 1][N], Rv[N - 1][N], Rlv[N - 1][N], y[N - 1];
+    double R0[N - 1][N], Rl[N - 1][N], Rv[N - 1][N], Rlv[N - 1][N], y[N - 1], we[6];
     double n0[N], Nn[N], Nl[N][N], Nv[N], Nlv[N][N], nu;
     double g[N], gl[N][N], gv[N], glv[N][N], e[N][N];
-    for (i = 0; i < 6; i++)
-        if ((i < 3 ? c->wp[i] : c->wo[i - 3]) > 0.0) act[m++] = i;
+    if (main_weights(c, we) == N - 1)
+        for (i = 0; i < 6; i++)
+            if (we[i] > 0.0) act[m++] = i;
     if (m != N - 1) {
         snprintf(c->msg, sizeof c->msg, "the optimisation task needs exactly n - 1 = %d main-task rows "
-                 "(wp, wo > 0), got %d", N - 1, m);
+                 "(wp, wo > 0), got %d", N - 1, main_weights(c, we));
         return -1;
     }
     make_kin(c, f, &K);
@@ -1096,7 +1106,7 @@ int ca_reference(ca_sim *c, double t, const double *q, const double *qd, const d
         if (K.rev[k]) dz(&K, k, sl, 1, y);
         for (i = 0; i < 3; i++) Jd[i * N + k] = x[i], Jd[(3 + i) * N + k] = y[i];
     }
-    for (i = 0; i < 3; i++) we[i] = c->wp[i], we[3 + i] = c->wo[i];
+    main_weights(c, we);
     normal_equations(c, q, J, we, xr, nr, Jr, wr, zr, c->wv, A, qd_r);      /* A_v, qd_r (2.3.19) */
     memcpy(A2, A, sizeof A);
     if (rt_chol_solve(A, N, qd_r) != 0) {
@@ -1146,11 +1156,9 @@ int ca_vel_step(ca_sim *c, double t, const double *q, const double *traj_row, do
     place_frames(q, NULL, &f);
     P = f.o + 3 * N, R = f.R + 9 * N;
     main_jacobian(c, &f, J);
-    for (k = 0, nr = 0; k < 6; k++) {               /* conditioning of the active rows only */
-        if ((k < 3 ? c->wp[k] : c->wo[k - 3]) > 0.0) nr++;
-        else
-            for (i = 0; i < N; i++) J[k * N + i] = 0.0;
-    }
+    nr = main_weights(c, wt);
+    for (k = 0; k < 6; k++)                         /* conditioning of the active rows only */
+        for (i = 0; i < N && !(wt[k] > 0.0); i++) J[k * N + i] = 0.0;
     ca_singular_values(J, sv);
     main_jacobian(c, &f, J);
     nr = nr < N ? nr : N;                           /* the rank of m active rows is at most min(m, n) */
@@ -1176,7 +1184,6 @@ int ca_vel_step(ca_sim *c, double t, const double *q, const double *traj_row, do
     for (i = 0; i < 3; i++) {
         xr[i] = traj_row[CT_V + i] + c->kpp * c->ep[i];           /* Pdot_r (3.3.10) */
         xr[3 + i] = traj_row[CT_W + i] + c->kpo * c->eo[i];       /* Omega_r (3.3.11) */
-        wt[i] = c->wp[i], wt[3 + i] = c->wo[i];
     }
     normal_equations(c, q, J, wt, xr, nr, Jr, wr, zr, c->wv_now, A, qdot);
     if (rt_chol_solve(A, N, qdot) != 0) {
