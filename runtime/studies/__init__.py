@@ -1,0 +1,39 @@
+"""Parameter studies on Dask: `rdm sweep SPEC.yaml|NAME --out DIR [--scheduler ADDRESS] [--workers N]
+[--resume]` (issue 12). One module per concern: spec (the spec file and its design: grid or seeded
+Monte Carlo), points (one point as a worker runs it), engine (dask.distributed, persistence, resume,
+progress), table (the point files, results.csv / results.parquet, the generic plot), and one module
+per shipped study, each with its spec file here (NAME.yaml):
+
+- impedance-stability: the sampled 1-D impedance loop of (6.3.7) over an (omega_n, xi) grid at
+  T_s = 5 ms, simulated, against the complete Routh region of (6.3.8) (Fig. 6.2, THESIS-SPEC D.1);
+- friction-robustness: Monte Carlo over the friction-model error and the sensor noise on the
+  Table 5-3 task, modified against original AHIC (the force-error distribution);
+- impedance-selection: the force-controlled approach of Sec. 6.3 over m/b choices (response time,
+  overshoot).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from rdm.errors import RdmInputError
+
+HERE = Path(__file__).parent
+# a shipped study's name -> its module (point / figures / report functions)
+HOOKS = {"impedance-stability": "runtime.studies.impedance_stability",
+         "friction-robustness": "runtime.studies.friction_robustness",
+         "impedance-selection": "runtime.studies.impedance_selection"}
+
+
+def available() -> list:
+    return sorted(p.stem for p in HERE.glob("*.yaml"))
+
+
+def resolve(name: str) -> Path:
+    """A shipped study's spec file, or the path of a spec file."""
+    if name in available():
+        return HERE / f"{name}.yaml"
+    p = Path(name)
+    if p.exists():
+        return p
+    raise RdmInputError("spec", f"unknown study {name!r} (shipped: {', '.join(available())}, or the path of a "
+                                "spec .yaml file)")
