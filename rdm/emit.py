@@ -124,19 +124,38 @@ def fusions(fn: ir.Function) -> dict:
 
 
 def body(fn: ir.Function, robot: str, batch_early) -> list:
-    """[(statement, comment or None)] of the function's C body, each through rdm.escape."""
+    """[(statement, comment or None)] of the function's C body, each through rdm.escape. The outputs are
+    stored after the last statement, or for a streamed function (`ir.schedule`) each where its value is
+    formed, every input read into a local first (a function of many outputs: thousands of values live at once until the end, or
+    input reads behind thousands of stores, cost gcc's register allocator and alias analysis
+    super-linear time; the outputs must not alias the inputs, as the header states)."""
+    stream = fn.streamed
     names = {}
     lines = []
+    stores = {}                     # node -> the output elements it is stored to
+    flat = [f"{oname}[{i}]" for oname, size, _ in fn.outputs for i in range(size)]
+    for j, k in enumerate(fn.outs):
+        stores.setdefault(k, []).append(flat[j])
     batch, early = batch_early
     slot = {a: i for i, a in enumerate(batch)}
     fused = fusions(fn)
     folded = {p for _, p, _ in fused.values()}
 
     def emit(k):
+        if k in names:              # an input, read first with `stream`
+            return
+        define(k)
+        if stream:
+            lines.extend((f"{out} = {names[k]};", None) for out in stores.get(k, ()))
+
+    def define(k):
         n = fn.nodes[k]
         op = n[0]
         if op == "in":
             names[k] = f"{fn.inputs[n[1]][0]}[{n[2]}]"
+            if stream:
+                lines.append((f"const double v{k} = {names[k]};", None))
+                names[k] = f"v{k}"
             return
         if op == "const":
             names[k] = literal(n[1])
@@ -164,6 +183,10 @@ def body(fn: ir.Function, robot: str, batch_early) -> list:
         lines.append((f"{ctype} {name} = {expr};", None))
         names[k] = name
 
+    if stream:                      # the inputs first
+        for k, n in enumerate(fn.nodes):
+            if n[0] == "in":
+                emit(k)
     if batch:
         for k in sorted(early):
             emit(k)
@@ -175,11 +198,8 @@ def body(fn: ir.Function, robot: str, batch_early) -> list:
     for k in range(len(fn.nodes)):
         if k not in early or not batch:
             emit(k)
-    j = 0
-    for oname, size, _ in fn.outputs:
-        for i in range(size):
-            lines.append((f"{oname}[{i}] = {names[fn.outs[j]]};", None))
-            j += 1
+    if not stream:
+        lines.extend((f"{out} = {names[k]};", None) for out, k in zip(flat, fn.outs))
     if not fn.nodes and not fn.outs:
         lines.append(("(void)0;", None))
     # inputs a function never reads (e.g. qd of a robot whose C-matrix is zero) are marked used

@@ -18,7 +18,7 @@ runtime's fault checks do).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 BINARY = {"add", "sub", "mul", "div", "lt"}
 UNARY = {"neg", "sin", "cos", "sqrt"}
@@ -35,6 +35,7 @@ class Function:
     outs: list = field(default_factory=list)   # flat list of node ids, one per output element
     doc: str = ""
     selects: dict = field(default_factory=dict)  # before optimise: ('pending', j) -> (l, r, a, b) node ids
+    streamed: bool = False  # the C reads the inputs first and stores each output where it is formed (`schedule`)
 
 
 class Builder:
@@ -204,6 +205,22 @@ def optimise(fn: Function) -> Function:
 
     outs = [visit(k) for k in fn.outs]
     # second pass: dead-code elimination and topological order (Builder may leave unused nodes)
+    return _scheduled(Function(fn.name, fn.inputs, fn.outputs, b.nodes, outs, fn.doc), range(len(outs)))
+
+
+def schedule(fn: Function, first) -> Function:
+    """`fn` streamed: its nodes in the order a depth-first walk from the outputs at positions `first`
+    (then the rest) needs them, the order the emitted C computes in, each output stored where it is
+    formed (rdm.emit.body), so values one group of outputs needs die before the next group is begun
+    (the operations of an optimised `fn` are kept)."""
+    first = list(first)
+    seen = set(first)
+    return replace(_scheduled(fn, first + [j for j in range(len(fn.outs)) if j not in seen]), streamed=True)
+
+
+def _scheduled(fn: Function, positions) -> Function:
+    """Dead-code elimination and topological order: the nodes the outputs need, post-order of a
+    depth-first walk from the outputs at `positions`, in that order."""
     live: dict = {}
     order: list = []
 
@@ -218,14 +235,14 @@ def optimise(fn: Function) -> Function:
                 order.append(top)
                 continue
             stack.append((top, True))
-            n = b.nodes[top]
+            n = fn.nodes[top]
             if n[0] not in ("in", "const"):
                 stack.extend((x, False) for x in reversed(n[1:]) if x not in live)
 
-    for k in outs:
-        mark(k)
+    for j in positions:
+        mark(fn.outs[j])
     nodes = []
     for k in order:
-        n = b.nodes[k]
+        n = fn.nodes[k]
         nodes.append(n if n[0] in ("in", "const") else (n[0],) + tuple(live[x] for x in n[1:]))
-    return Function(fn.name, fn.inputs, fn.outputs, nodes, [live[k] for k in outs], fn.doc)
+    return Function(fn.name, fn.inputs, fn.outputs, nodes, [live[k] for k in fn.outs], fn.doc)

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Callable
 
+from .. import ir
 from .algebra import add, mul, var_vec, vsub
 from .chain import Chain
 from .coriolis import coriolis_matrix
@@ -38,6 +39,9 @@ class Spec:
     derive: Callable            # (chain, B, *input_lists) -> [flat output lists, one per output Port]
     doc: str
     parameters: Callable | None = None   # chain -> its BaseParameters, for outputs that take (n, p)
+    # the C computes a 2-D output column by column and stores each element where it is formed
+    # (ir.schedule): for outputs of thousands of elements (the regressor)
+    stream_outputs: bool = False
 
     @property
     def per_parameter(self) -> bool:
@@ -169,7 +173,7 @@ def _regressor_spec(friction: bool) -> Spec:
                 "Slotine-Li regressor: Y theta = M(q) qdd_r + C(q, qd) qd_r + G(q)"
                 + (" + diag(FV) qd + diag(FC) sgn(qd)" if friction else "")
                 + f", C the Christoffel matrix, M with the rotor armature, over {over} (manifest base_parameters).",
-                parameters=lambda ch: base_parameters(ch, friction))
+                parameters=lambda ch: base_parameters(ch, friction), stream_outputs=True)
 
 
 def d_aa(ch, B, K, Kd, Kdd):
@@ -274,5 +278,16 @@ def derive(spec: Spec, ch: Chain, B):
     for p, v in zip(ports, outs, strict=True):
         if len(v) != p.size:
             raise ValueError(f"{spec.name}: {p.name} derived as {len(v)} values, shape {p.shape}")
-    return B.lower(f"{ch.name}_{spec.name}", [(p.name, s, p.doc) for p, s in zip(ins, syms)],
-                   [(p.name, v, p.doc) for p, v in zip(ports, outs)], spec.doc)
+    fn = B.lower(f"{ch.name}_{spec.name}", [(p.name, s, p.doc) for p, s in zip(ins, syms)],
+                 [(p.name, v, p.doc) for p, v in zip(ports, outs)], spec.doc)
+    return ir.schedule(fn, _column_major(ports)) if spec.stream_outputs and isinstance(fn, ir.Function) else fn
+
+
+def _column_major(ports) -> list:
+    """The flat positions of row-major outputs, column by column (a 1-D output as it is)."""
+    out, offset = [], 0
+    for port in ports:
+        rows, cols = port.shape if len(port.shape) == 2 else (port.size, 1)
+        out += [offset + i * cols + j for j in range(cols) for i in range(rows)]
+        offset += port.size
+    return out
