@@ -77,7 +77,7 @@ def measure(repeats: int, target_us: float, rounds: int) -> dict:
             "sympy_derive_seconds": sympy_s, "derive_seconds": info["derive_seconds"],
             "compile_seconds": man["compile_seconds"], "wall_seconds": wall,
             "c_bytes": (d / f"{model.name}.c").stat().st_size, "timing": T,
-            "check_rdm": rdm_chk, "check_pinocchio": max(chk.values()),
+            "check_rdm": rdm_chk, "check_pinocchio": max(chk.values()), "manifest_entry": info,
         }
         r, pn = T["rdm:regressor"]["ns"], T[f"pinocchio:{PIN_NAME}"]["ns"]
         log(f"regressor {model.name}: {info['ops']['total']} ops, compile {man['compile_seconds']:.2f} s, "

@@ -255,6 +255,9 @@ def pieces(R: dict, names, repeats: int, target_us: float, rounds: int):
         R["pairs"] = coal_cpp.measure(repeats, target_us, rounds, step, log=log)
     if "regressor" in names:
         R["regressor"] = regressor.measure(repeats, target_us, rounds)
+        for name, g in R["regressor"].items():     # the op-count table's row (the same derivation)
+            if name in R.get("robots", {}):
+                R["robots"][name]["functions"]["regressor"] = g["manifest_entry"]
 
 
 def only(names, repeats: int, target_us: float, rounds: int) -> int:
