@@ -69,7 +69,7 @@ def test_the_installed_entry_points_resolve():
     scripts = {ep.name: ep for ep in entry_points(group="console_scripts") if ep.name == "rdm"}
     assert scripts["rdm"].load() is cli.main
     commands = {ep.name: ep.load() for ep in entry_points(group=cli.COMMANDS_GROUP)}
-    assert sorted(commands) == ["demo", "simulate"]
+    assert sorted(commands) == ["demo", "simulate", "sweep"]
     assert all(isinstance(c, cli.Command) for c in commands.values())
     assert cli.registered() == commands
 
@@ -78,9 +78,9 @@ def test_help_lists_the_registered_commands(capsys):
     with pytest.raises(SystemExit) as e:
         cli.main(["--help"])
     assert e.value.code == 0
-    text = capsys.readouterr().out
-    assert "{check,generate,report,demo,simulate}" in text
-    assert "Command line: rdm check | generate | report | demo | simulate." in text
+    text = " ".join(capsys.readouterr().out.split())      # argparse wraps at the terminal's width
+    assert "{check,generate,report,import,export,demo,simulate,sweep}" in text
+    assert "Command line: rdm check | generate | report | import | export | demo | simulate | sweep." in text
 
 
 def fake_entry_points(*values):
@@ -114,7 +114,7 @@ def test_toolchain_alone_lacks_the_runtime_commands(tmp_path):
                               cwd=tmp_path, timeout=120)
 
     r = rdm("--help")
-    assert r.returncode == 0 and "{check,generate,report}" in r.stdout and "simulate" not in r.stdout
+    assert r.returncode == 0 and "{check,generate,report,import,export}" in r.stdout and "simulate" not in r.stdout
     r = rdm("check", "planar3")
     assert r.returncode == 0 and "planar3" in r.stdout, r.stderr
     r = rdm("simulate", "table5-3")
