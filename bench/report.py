@@ -124,7 +124,7 @@ def ops_section(R):
     out += ["Other functions (no thesis figure):", "",
             "| function | naive CasADi | rdm level 0 | rdm | sin/cos (rdm) |", "|---|---|---|---|---|"]
     for f in (f for f in OTHER_OPS if f in rd):
-        out.append(f"| `{f}` | {_ops(nv[f]['ops']) if f in nv else '—'} | {_ops(l0[f]['ops']) if l0 else '—'} | "
+        out.append(f"| `{f}` | {_ops(nv[f]['ops']) if f in nv else '—'} | {_ops(l0[f]['ops']) if f in (l0 or {}) else '—'} | "
                    f"{_ops(rd[f]['ops'])} | {_trig(rd[f]['ops'])} |")
     out.append("")
     return out
