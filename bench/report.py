@@ -29,8 +29,7 @@ TIME_ROWS = [
     ("gravity", "computeGeneralizedGravity", 6), ("pose_jacobian_jdot", "fk_acc_jacobians", 6),
     ("forward_dynamics", "aba", 5), ("jacobian", "computeFrameJacobian", 4),
     ("forward_kinematics", "fk_frame", None), ("coriolis_matrix", "computeCoriolisMatrix", None),
-    ("regressor", "computeJointTorqueRegressor", 3),
-]
+]                                   # the regressor: its own section (regressor_section, every robot)
 E2 = [("RR (redundancy resolution)", "rr_products", 4.4), ("FK (pose, Jacobian, J̇q̇)", "pose_jacobian_jdot", 4.2),
       ("ID (inverse dynamics)", "inverse_dynamics", 4.4)]
 SCALE_FUNCS = ("inverse_dynamics", "mass_matrix", "gravity", "bias_forces", "pose_jacobian_jdot",
