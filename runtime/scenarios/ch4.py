@@ -3,6 +3,8 @@ the measures plot: an AHIC scenario file lists them under `measure:` (runtime.sc
 the rest of the file is runtime/config.py's format).
 
     measure: [joints, errors, compatibility, null_space, contact2, adaptive, ldpd]
+                                       # and the Chapter 6 ones (runtime.scenarios.ch6: step,
+                                       # force_response, plate, strawman1)
 
 - joints: each joint's minimum and maximum [deg] over the run (S4-1: min q3).
 - errors: the main task's position error along the impedance-controlled axes of {C} and the force
@@ -17,7 +19,8 @@ the rest of the file is runtime/config.py's format).
   force_n), mean over the last TAIL_S, and the largest approach speed of the point along the normal
   before first contact, beside the bound |F^d| / b^d of (4.2.24-4.2.26) (S4-5).
 - adaptive: |s| and |a_hat - theta_plant| over time (theta_plant: the plant's base parameters,
-  robot.base_parameters.of), first and final values and the largest (S4-7, S4-8, adaptive-7dof).
+  robot.base_parameters.of), first and final values and the largest, and each estimate's error over
+  time (Figure 4.18d) (S4-7, S4-8, adaptive-7dof).
 - ldpd: the joint tracking error q_d - q: max |.| per joint, its RMS and the final error of joint 2
   (THESIS-SPEC E.2, Figures 5.17-5.19).
 """
@@ -28,8 +31,9 @@ import numpy as np
 from rdm.errors import RdmInputError
 
 from ..layout import SEG
+from . import ch6
 
-MEASURES = ("joints", "errors", "compatibility", "null_space", "contact2", "adaptive", "ldpd")
+MEASURES = ("joints", "errors", "compatibility", "null_space", "contact2", "adaptive", "ldpd") + ch6.MEASURES
 SETTLE_S = 0.5            # s: the force is built and the transients of a segment start are over
 TAIL_S = 0.5              # s: "final" values are means over the last TAIL_S of the run / segment
 
@@ -145,6 +149,7 @@ def adaptive(robot, res, plant=None) -> tuple[dict, dict]:
         fields.update({"parameter_error_initial": float(err[0]), "parameter_error_final": float(err[-1]),
                        "parameter_error_max": float(err.max()), "a_hat_final": a_hat[-1].tolist()})
         series["|a_hat - theta_plant|"] = err
+        series["a_hat_k - theta_plant,k (each base parameter)"] = a_hat - truth
     return fields, series
 
 
@@ -160,7 +165,10 @@ def measure(names, robot, res, plant=None) -> tuple[dict, dict]:
     """(summary fields, {panel label: series over res.t}) of the measures `names` for one run."""
     fields, series = {}, {}
     for name in names:
-        f, s = adaptive(robot, res, plant) if name == "adaptive" else globals()[name](robot, res)
+        if name in ch6.MEASURES:
+            f, s = ch6.measure_one(name, robot, res)
+        else:
+            f, s = adaptive(robot, res, plant) if name == "adaptive" else globals()[name](robot, res)
         fields.update(f)
         series.update(s)
     return fields, series
