@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import secrets
 import sys
 import time
 from pathlib import Path
@@ -35,7 +36,7 @@ RETRIES = 3                 # reschedulings of a point whose worker died (then: 
 
 def jobs(spec: Spec) -> list:
     return [points_mod.Job(i, params, seed, spec.scenario, spec.robot, spec.variants, spec.point, spec.fixed,
-                           spec.collect, spec.figures, spec.design == "random")
+                           spec.collect, spec.figures)
             for i, (params, seed) in enumerate(spec.points)]
 
 
@@ -188,8 +189,9 @@ def _compute(client, todo, spec, out, records, progress, on_record):
         from distributed.scheduler import KilledWorker
     except ImportError:                                    # older distributed
         from distributed import KilledWorker
-    futures = {client.submit(points_mod.run, job, key=f"rdm-sweep-{spec.digest}-{job.index}", pure=False): job
-               for job in todo}
+    run_id = secrets.token_hex(4)                      # a resumed study's tasks are new tasks
+    futures = {client.submit(points_mod.run, job, key=f"rdm-sweep-{spec.digest}-{run_id}-{job.index}",
+                             pure=False): job for job in todo}
     try:
         for fut in as_completed(futures):
             job = futures[fut]
@@ -208,6 +210,7 @@ def _compute(client, todo, spec, out, records, progress, on_record):
             if on_record is not None:
                 on_record(rec, client)
     except KeyboardInterrupt:
+        client.cancel(list(futures))
         progress.update("", force=True)
         print(f"rdm: sweep: interrupted: {len(records)} points kept in {out}/points/; rerun with --resume",
               file=sys.stderr)

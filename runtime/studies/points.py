@@ -43,7 +43,6 @@ class Job:
     fixed: dict
     collect: dict
     figures: str | None
-    random_seed: bool              # a random design: the point's seed is the scenario's seed:
 
 
 def hook(kind: str, name: str):
@@ -142,7 +141,7 @@ def scenario_document(job: Job):
             apply(data, name, value, path.parent)
         except KeyError as e:
             raise RdmInputError(name, f"not a parameter of the scenario: {e.args[0]}", job.scenario) from None
-    if job.random_seed and "kind" not in data:
+    if job.seed is not None and "kind" not in data:
         data["seed"] = job.seed
     if job.variants is not None:
         have = data.get("variants") or {"default": {}}
@@ -221,12 +220,13 @@ def run(job: Job) -> dict:
     """The point's record: index, params, seed, status (done | fault | error), message, figures,
     wall_time_s, worker (host:pid), robot_loads (robots this process had loaded)."""
     started = time.perf_counter()
-    status, message, figures = "done", None, {}
+    status, message, figures, seed = "done", None, {}, job.seed
     try:
         if job.point is not None:
             figures = dict(hook("point", job.point)({**job.fixed, **job.params}, job.seed))
         else:
             summary, results, robot = simulate_scenario(job)
+            seed = results[0].config.seed if results else job.seed
             faults = [f"{name}: {e['fault']}" for name, e in summary["runs"].items() if e.get("fault")]
             if faults:
                 status, message = "fault", "; ".join(faults)
@@ -235,6 +235,6 @@ def run(job: Job) -> dict:
         status = "error"
         message = str(e) if isinstance(e, RdmInputError) else \
             f"{type(e).__name__}: {e} ({traceback.extract_tb(e.__traceback__)[-1].name})"
-    return {"index": job.index, "params": job.params, "seed": job.seed, "status": status, "message": message,
+    return {"index": job.index, "params": job.params, "seed": seed, "status": status, "message": message,
             "figures": figures, "wall_time_s": time.perf_counter() - started,
             "worker": f"{socket.gethostname()}:{os.getpid()}", "robot_loads": LOADS["robots"]}

@@ -21,7 +21,7 @@ each point reports. Every key is checked; a bad spec is one line naming its line
         sensor.noise_n: {normal: [0, 0.5]}    # mean, standard deviation
         controller.lambda: {loguniform: [1, 100]}
         plant.friction: {choice: [true, false]}
-    seed: 1                               # grid designs: the scenario's seed: of every point
+    seed: 1                               # grid designs: the scenario's seed: of every point (default its own)
     collect:                              # column -> a figure of the point's summary.json
       f2_modified: runs.modified.segments.2.mean_force_n
     figures: impedance-selection          # optional: a function adding figures from the runs
@@ -233,8 +233,9 @@ def parse_spec(doc: yamlsafe.Document, base: Path) -> Spec:
         size = math.prod(len(a) for a in axes)
         if size > MAX_POINTS:
             fail("grid", f"{size} points, more than the limit of {MAX_POINTS} (runtime.studies.spec.MAX_POINTS)")
-        seed = data.get("seed", 1)
-        _count(seed, 0, lambda p: fail("seed", p), "the scenario's seed of every point")
+        seed = data.get("seed")                            # None: the scenario's own seed:
+        if seed is not None:
+            _count(seed, 0, lambda p: fail("seed", p), "the scenario's seed of every point")
         names = tuple(grid)
         points = tuple((dict(zip(names, combo)), seed) for combo in itertools.product(*axes))
         design = "grid"
