@@ -25,7 +25,6 @@ import yaml
 import rdm
 from rdm.errors import RdmInputError
 from rdm.generate import DEFAULT_LEVEL
-from rdm.model import parse
 
 MAX_PAYLOAD_KG = 1e4
 MAX_OFFSET_M = 1e2
@@ -152,12 +151,4 @@ def plant_robot(robot, mass_kg, com_tool, inertia_com=None, field: str = "plant.
         os.replace(tmp, path)
     level = robot.manifest.get("level", DEFAULT_LEVEL)
     return rdm.load(path, backend=robot.backend, out=out, level=level)
-
-
-def plant_model(robot, mass_kg, com_tool, inertia_com=None):
-    """The RobotModel `plant_robot` would build, without generating it (for checks)."""
-    m_p, c_p, I_p = payload_inertia(mass_kg, com_tool, inertia_com)
-    model = robot.model if hasattr(robot, "model") else robot
-    last = merged_link(model.links[-1], model.tool_position, model.tool_rotation, m_p, c_p, I_p)
-    return parse(description(model, model.name, last))
 

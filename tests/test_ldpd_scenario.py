@@ -7,7 +7,6 @@ import copy
 import numpy as np
 import pytest
 
-from conftest import get_robot
 from runtime.loop import Simulation
 from runtime.scenarios import load, run_scenario
 
