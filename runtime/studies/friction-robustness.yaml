@@ -23,4 +23,6 @@ collect:
   modified_err_80n: runs.modified.segments.3.force_error_n
   modified_err_40n: runs.modified.segments.4.force_error_n
   modified_std_60n: runs.modified.segments.2.std_force_n
+  original_fault: runs.original.fault
+  modified_fault: runs.modified.fault
 report: friction-robustness

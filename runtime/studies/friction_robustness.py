@@ -4,7 +4,8 @@ the controller compensates friction (5.2.15) with friction_scale times the plant
 viscous coefficients (1 = exact, 1.3 the over-estimate of Fig. 5.18, 0 = none); the noise: white
 noise of noise_n N on each force channel before the JR3 filter. Per point and variant, the force
 error (mean - desired) of the 60, 80 and 40 N segments and the largest of them; the report gives
-their distribution per variant (mean, median, 95th percentile, max) and the plot.
+their distribution per variant over the points where that variant ran through (mean, median, 95th
+percentile, max), each variant's faults (a point faults when either does), and the plot.
 """
 from __future__ import annotations
 
@@ -26,11 +27,13 @@ def report(cols: list, data: list, spec, out) -> dict:
     parameter)."""
     from rdm.build import write_atomic
     ix = {c: i for i, c in enumerate(cols)}
-    done = [r for r in data if r[ix["status"]] == "done"]
-    errs = {v: [r[ix[f"{v}_max_abs_force_error_n"]] for r in done] for v in VARIANTS}
+    ran = [r for r in data if r[ix["status"]] in ("done", "fault")]
+    fine = {v: [r for r in ran if r[ix[f"{v}_fault"]] is None] for v in VARIANTS}     # that variant ran through
+    errs = {v: [r[ix[f"{v}_max_abs_force_error_n"]] for r in fine[v]] for v in VARIANTS}
     extra = {"max_abs_force_error_n": {v: _stats(e) for v, e in errs.items()},
-             "segment_force_error_n": {v: {c.split("_", 1)[1]: _stats([r[ix[c]] for r in done])
-                                           for c in cols if c.startswith(f"{v}_err_")} for v in VARIANTS}}
+             "segment_force_error_n": {v: {c.split("_", 1)[1]: _stats([r[ix[c]] for r in fine[v]])
+                                           for c in cols if c.startswith(f"{v}_err_")} for v in VARIANTS},
+             "faults": {v: len(ran) - len(fine[v]) for v in VARIANTS}}
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -46,16 +49,20 @@ def report(cols: list, data: list, spec, out) -> dict:
     ax.legend(fontsize=8)
     for ax, p in zip(axes[0, 1:], params):
         for v, colour in zip(VARIANTS, ("tab:orange", "tab:blue")):
-            pts = [(r[ix[p]], r[ix[f"{v}_max_abs_force_error_n"]]) for r in done
-                   if r[ix[f"{v}_max_abs_force_error_n"]] is not None]
+            pts = [(r[ix[p]], r[ix[f"{v}_max_abs_force_error_n"]]) for r in fine[v]]
             if pts:
                 ax.scatter(*zip(*pts), s=12, c=colour, label=v, alpha=0.8)
+            bad = [r[ix[p]] for r in ran if r[ix[f"{v}_fault"]] is not None]
+            if bad:
+                ax.scatter(bad, [0.0] * len(bad), marker="x", s=30, c=colour,
+                           label=f"{v}: fault ({len(bad)})")
         ax.set_xlabel(p, fontsize=8)
         ax.set_ylabel("max |force error| [N]", fontsize=8)
         ax.legend(fontsize=8)
     for ax in axes[0]:
         ax.grid(alpha=0.3)
-    fig.suptitle(f"{spec.study}: {spec.description} ({len(done)} points)", fontsize=9)
+    fig.suptitle(f"{spec.study}: {spec.description} ({len(ran)} points; faults: "
+                 + ", ".join(f"{v} {n}" for v, n in extra["faults"].items()) + ")", fontsize=9)
     fig.tight_layout()
     path = out / f"{spec.study}.png"
     write_atomic(path, lambda f: fig.savefig(f, format="png", dpi=110))

@@ -212,7 +212,11 @@ def _figures(job: Job, summary: dict, results, robot, strict: bool) -> dict:
                                                       f"summary.json") from None
             out[col] = None
     if job.figures is not None:
-        out.update(hook("figures", job.figures)(results, robot, summary))
+        try:
+            out.update(hook("figures", job.figures)(results, robot, summary))
+        except Exception:
+            if strict:
+                raise                                        # after a fault: the fault is the message
     return out
 
 
