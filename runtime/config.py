@@ -11,7 +11,12 @@ a bad file gets a one-line `RdmInputError` naming the line and the field.
                                        # {C} in {R1}; origin 'tool' = the tool point at the initial q
     environment:
       surface: {frame: C | base, point: [..], normal: [..] (out of the surface), stiffness: N/m,
-                damping: N s/m, friction: mu, v_reg: m/s}
+                damping: N s/m, friction: mu, v_reg: m/s,
+                points: [[x, y, z], ...]}   # the tool's contact points (tool axes, m; at most
+                                       # RT_MAX_CONTACT_POINTS; default the tool point), each a
+                                       # spring/damper with friction of these values against the
+                                       # plane, their moments about the tool point summed (a rigid
+                                       # plate's corners, H6-5)
       external_force: {start_s, end_s, force: [fx, fy, fz]}   # on the tool, axes of {C}
       contact2:                        # a second contact point (S4-5, 4.3.5b/4.3.6b/4.3.9), base axes
         body: 1..n                     # the link frame the point is fixed in
@@ -34,8 +39,10 @@ a bad file gets a one-line `RdmInputError` naming the line and the field.
                                        # tool (runtime.payload.plant_robot); the controller's model
                                        # does not know it (controller.mode slotine-li only: the other
                                        # modes' model is the plant's own kernels)
-    sensor: {filter: none|500|125|31.25|7.81, noise_n: 0, noise_nm: 0, adc: true, overload_fault: true,
-             nan_at_s: null}
+    sensor: {filter: none|500|125|31.25|7.81, noise_n: 0, noise_nm: 0, noise_at: reading | raw,
+             adc: true, overload_fault: true, nan_at_s: null}
+                                       # noise_at raw: the uniform noise on each 8 kHz sample, before
+                                       # the filter cascade (H6-4); reading: added to the output (S4-8)
     controller: {mode: modified | original | slotine-li | ldpd, rate_hz: 200, jitter_s: [min, max] | null,
                  kp: 100 | [6], kv: 20 | [6], lambda: 10 (original: 0), wp: 1000 | [3], wo: 100 | [3],
                  wv: 1 | [n], friction_compensation: false,
@@ -129,7 +136,8 @@ SLOTINE_DEFAULTS = {"lambda_x": 10.0, "kd": 50.0, "gamma": 0.0, "relative": 2.0,
 LDPD_DEFAULTS = {"kp": 10.0, "kv": 6.3}
 PLANT_DEFAULTS = {"model": "dynamic", "rate_hz": 1000.0, "friction": True, "actuators": True, "encoders": True,
                   "v_eps": 1e-4, "v_s": 0.01}
-SENSOR_DEFAULTS = {"filter": "7.81", "noise_n": 0.0, "noise_nm": 0.0, "adc": True, "overload_fault": True,
+SENSOR_DEFAULTS = {"filter": "7.81", "noise_n": 0.0, "noise_nm": 0.0, "noise_at": "reading", "adc": True,
+                   "overload_fault": True,
                    "nan_at_s": math.inf}
 
 
@@ -141,6 +149,7 @@ class Surface:
     damping: float = 0.0
     friction: float = 0.0
     v_reg: float = 0.005
+    points: np.ndarray | None = None   # the tool's contact points (tool axes); None: the tool point
 
 
 @dataclass
@@ -276,7 +285,7 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
     env = top.sub("environment", {"surface", "external_force", "contact2"})
     surface, sframe = None, "C"
     if env.has("surface"):
-        sf = env.sub("surface", {"frame", "point", "normal", "stiffness", "damping", "friction", "v_reg"},
+        sf = env.sub("surface", {"frame", "point", "normal", "stiffness", "damping", "friction", "v_reg", "points"},
                      ("point", "normal", "stiffness"))
         sframe = sf.string("frame", "C", ("C", "base"))
         n = np.array(sf.vector("normal", 3))
@@ -284,7 +293,7 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
             sf.fail("normal", "must be a non-zero vector")
         surface = Surface(np.array(sf.vector("point", 3)), n / np.linalg.norm(n), sf.number("stiffness", positive=True),
                           sf.number("damping", 0.0, minimum=0.0), sf.number("friction", 0.0, minimum=0.0),
-                          sf.number("v_reg", 0.005, positive=True))
+                          sf.number("v_reg", 0.005, positive=True), _contact_points(sf))
     external = None
     if env.has("external_force"):
         ef = env.sub("external_force", {"start_s", "end_s", "force"}, ("start_s", "force"))
@@ -305,14 +314,15 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
              "v_s": pl.number("stribeck_velocity", d["v_s"], positive=True),
              "payload": _payload(pl) if pl.has("payload") else None}
     # sensor
-    se = top.sub("sensor", {"filter", "noise_n", "noise_nm", "adc", "overload_fault", "nan_at_s"})
+    se = top.sub("sensor", {"filter", "noise_n", "noise_nm", "noise_at", "adc", "overload_fault", "nan_at_s"})
     d = SENSOR_DEFAULTS
     filt = se.obj.get("filter", d["filter"])
     filt = str(filt) if not isinstance(filt, bool) else filt
     if filt not in jr3.FILTERS:
         se.fail("filter", f"must be one of {', '.join(jr3.FILTERS)} (JR3 cascade, Hz), got {filt!r}")
     sensor = {"filter": filt, "noise_n": se.number("noise_n", d["noise_n"], minimum=0.0),
-              "noise_nm": se.number("noise_nm", d["noise_nm"], minimum=0.0), "adc": se.boolean("adc", d["adc"]),
+              "noise_nm": se.number("noise_nm", d["noise_nm"], minimum=0.0),
+              "noise_at": se.string("noise_at", d["noise_at"], ("reading", "raw")), "adc": se.boolean("adc", d["adc"]),
               "overload_fault": se.boolean("overload_fault", d["overload_fault"]),
               "nan_at_s": se.number("nan_at_s", d["nan_at_s"], minimum=0.0)}
     # controller
@@ -411,6 +421,22 @@ def _slotine(co: Fields, dof: int) -> dict:
         out["projection"] = {"relative": pf.number("relative", d["relative"], minimum=0.0),
                              "absolute": pf.number("absolute", d["absolute"], minimum=0.0)}
     return out
+
+
+def _contact_points(sf: Fields):
+    """environment.surface.points: 1..RT_MAX_CONTACT_POINTS points [x, y, z] (tool axes, m), or None."""
+    if not sf.has("points"):
+        return None
+    raw = sf.obj["points"]
+    most = LIMITS["RT_MAX_CONTACT_POINTS"]
+    if not isinstance(raw, list) or not 1 <= len(raw) <= most:
+        sf.fail("points", f"expected a list of 1 to {most} points [x, y, z] (tool axes, m)")
+    pts = []
+    for i, v in enumerate(raw):
+        if not isinstance(v, list) or len(v) != 3:
+            sf.fail("points", f"point {i + 1}: expected [x, y, z] (tool axes, m), got {v!r}")
+        pts.append([check_number(x, lambda problem: sf.fail("points", f"point {i + 1}: {problem}")) for x in v])
+    return np.array(pts)
 
 
 def _contact2(env: Fields, dof: int) -> Contact2:

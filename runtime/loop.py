@@ -154,6 +154,7 @@ def set_sensor(s, model, sen: dict, seed: int):
     s.fs_alpha = jr3.alphas()
     s.fs_range = list(rng)
     s.fs_noise = [sen["noise_n"]] * 3 + [sen["noise_nm"]] * 3
+    s.fs_noise_raw = int(sen["noise_at"] == "raw")
     s.fs_nan_at = sen["nan_at_s"]
     s.fs_bits = int(model.force_sensor.adc_bits) if sen["adc"] and np.all(np.isfinite(rng)) else 0
     s.fs_overload_fault = int(sen["overload_fault"])
@@ -282,6 +283,9 @@ class Simulation:
             s.surface = 1
             s.s_pt, s.s_n = list(pt), list(nn / np.linalg.norm(nn))
             s.s_k, s.s_c, s.s_mu, s.s_vreg = sf.stiffness, sf.damping, sf.friction, sf.v_reg
+            if sf.points is not None:
+                s.cp_n = len(sf.points)
+                s.cp[0:s.cp_n * 3] = list(np.ravel(sf.points))
         s.x_t0, s.x_t1 = (cfg.external.start, cfg.external.end) if cfg.external else (math.inf, math.inf)
         s.x_f = list(C.to_base(cfg.external.force_c)) if cfg.external else [0.0] * 3
         set_sensor(s, model, sen, cfg.seed)

@@ -142,7 +142,7 @@ def surface_plot(res, out: Path, title: str):
 def measures_plot(results, series: dict, out: Path, title: str):
     """What an experiment measures over time (runtime.scenarios.ch4): one panel per quantity, every
     variant on it. `series`: {variant: {panel label: values over that run's t}}; 2-D values (t x k)
-    are k lines in the variant's colour."""
+    are k lines in the variant's colour, solid, dashed, dotted, dash-dotted in column order."""
     labels = list(dict.fromkeys(k for per in series.values() for k in per))
     fig, axes = _figure(len(labels), title)
     for ax, label in zip(np.atleast_1d(axes), labels):
@@ -150,6 +150,8 @@ def measures_plot(results, series: dict, out: Path, title: str):
             y = series.get(res.name, {}).get(label)
             if y is not None:
                 lines = ax.plot(res.t, y, color=f"C{k}", lw=1.0 if np.ndim(y) == 2 else 1.5)
+                for j, line in enumerate(lines):
+                    line.set_linestyle(("-", "--", ":", "-.")[j % 4])
                 lines[0].set_label(res.name)
         ax.set_ylabel(textwrap.fill(label, 24))
         ax.grid(True, alpha=0.3)

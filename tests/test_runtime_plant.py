@@ -140,7 +140,8 @@ def test_contact_is_a_spring_damper_with_regularised_coulomb_friction(red, base_
     def wrench(depth, vn, vt, t=0.0):
         Fb = np.zeros(6)
         p, v = np.array([0.1, 0.2, 0.3]) - depth * n + 0.05 * t2, vn * n + vt
-        lib.rt_contact_wrench(s, t, _p(sim, p), _p(sim, v), _p(sim, Fb))
+        lib.rt_contact_wrench(s, t, _p(sim, p), _p(sim, np.eye(3).ravel()), _p(sim, v), _p(sim, np.zeros(3)),
+                              _p(sim, Fb))
         return Fb
 
     assert np.all(wrench(-0.001, -0.1, 0.2 * t1) == 0.0)                   # above the plane

@@ -746,30 +746,44 @@ int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double 
 
 /* ------------------------------------------------------------------ plant */
 
-/* Environment wrench exerted by the robot ON the environment at the tool point, base axes:
- * plane spring/damper (no adhesion) with regularised Coulomb friction, plus a prescribed force
- * acting on the tool. p, v: tool position and linear velocity. */
-void rt_contact_wrench(const rt_sim *s, double t, const double *p, const double *v, double *Fb)
+/* Environment wrench exerted by the robot ON the environment about the tool point, base axes: the
+ * plane spring/damper (no adhesion) with regularised Coulomb friction at each of the tool's contact
+ * points (cp_n points cp[3 i..3 i+2] in tool axes; the tool point itself when cp_n is 0), summed with
+ * their moments about the tool point (H6-5's rigid plate: its corners), plus a prescribed force on the
+ * tool. p, R, v, w: tool position, orientation, linear and angular velocity. */
+void rt_contact_wrench(const rt_sim *s, double t, const double *p, const double *R, const double *v,
+                       const double *w, double *Fb)
 {
-    int i;
+    int i, k, np = s->cp_n > 0 ? s->cp_n : 1;
     for (i = 0; i < 6; i++) Fb[i] = 0.0;
-    if (s->surface) {
-        double d = 0.0, vn = 0.0, fn, vt[3], vt2 = 0.0, r;
-        for (i = 0; i < 3; i++) {
-            d += (p[i] - s->s_pt[i]) * s->s_n[i];
-            vn += v[i] * s->s_n[i];
-        }
-        if (d < 0.0) {
+    if (s->surface)
+        for (k = 0; k < np; k++) {
+            double r[3] = {0.0, 0.0, 0.0}, pk[3], vk[3], d = 0.0, vn = 0.0, fn, vt[3], vt2 = 0.0, mu, f[3];
+            if (s->cp_n > 0) mv3(R, s->cp + 3 * k, r);
+            pk[0] = p[0] + r[0]; pk[1] = p[1] + r[1]; pk[2] = p[2] + r[2];
+            vk[0] = v[0] + w[1] * r[2] - w[2] * r[1];                     /* v + w x r */
+            vk[1] = v[1] + w[2] * r[0] - w[0] * r[2];
+            vk[2] = v[2] + w[0] * r[1] - w[1] * r[0];
+            for (i = 0; i < 3; i++) {
+                d += (pk[i] - s->s_pt[i]) * s->s_n[i];
+                vn += vk[i] * s->s_n[i];
+            }
+            if (!(d < 0.0)) continue;
             fn = -s->s_k * d - s->s_c * vn;
             if (fn < 0.0) fn = 0.0;
             for (i = 0; i < 3; i++) {
-                vt[i] = v[i] - vn * s->s_n[i];
+                vt[i] = vk[i] - vn * s->s_n[i];
                 vt2 += vt[i] * vt[i];
             }
-            r = s->s_mu * fn / sqrt(vt2 + s->s_vreg * s->s_vreg);
-            for (i = 0; i < 3; i++) Fb[i] = -(fn * s->s_n[i] - r * vt[i]);
+            mu = s->s_mu * fn / sqrt(vt2 + s->s_vreg * s->s_vreg);
+            for (i = 0; i < 3; i++) {
+                f[i] = -(fn * s->s_n[i] - mu * vt[i]);
+                Fb[i] += f[i];
+            }
+            Fb[3] += r[1] * f[2] - r[2] * f[1];                           /* r x f */
+            Fb[4] += r[2] * f[0] - r[0] * f[2];
+            Fb[5] += r[0] * f[1] - r[1] * f[0];
         }
-    }
     if (t >= s->x_t0 && t < s->x_t1)
         for (i = 0; i < 3; i++) Fb[i] -= s->x_f[i];
 }
@@ -778,14 +792,14 @@ void rt_contact_wrench(const rt_sim *s, double t, const double *p, const double 
 static void tool_state(const rt_sim *s, double t, const double *q, const double *qd, double *p, double *R,
                        double *J, double *Fb)
 {
-    double a[6], v[3];
+    double a[6], v[6];
     int i, j;
     RT_pose_jacobian_jdot(q, qd, p, R, J, a);
-    for (i = 0; i < 3; i++) {
+    for (i = 0; i < 6; i++) {
         v[i] = 0.0;
         for (j = 0; j < N; j++) v[i] += J[i * N + j] * qd[j];
     }
-    rt_contact_wrench(s, t, p, v, Fb);
+    rt_contact_wrench(s, t, p, R, v, v + 3, Fb);
 }
 
 /* Solve M qdd = rhs for the joints not stuck (qdd = 0 on stuck joints). Returns holding friction
@@ -922,7 +936,8 @@ static int rk4_step(rt_sim *s, double dt)
 
 /* Advance the sensor's 8 kHz sampler and its cascade of first-order low-pass filters (cutoffs
  * 500, 125, 31.25, 7.81 Hz, 6.3.3) to time t; the true wrench is interpolated linearly between
- * the previous call and now. F: wrench robot -> environment in tool axes. */
+ * the previous call and now, plus, with fs_noise_raw, the uniform noise on each 8 kHz sample (the
+ * strain gauges' noise, which the cascade filters: H6-4). F: wrench robot -> environment in tool axes. */
 static void sensor_advance(rt_sim *s, double t, const double *F)
 {
     long j;
@@ -934,6 +949,7 @@ static void sensor_advance(rt_sim *s, double t, const double *F)
         if (u < 0.0) u = 0.0;
         for (c = 0; c < 6; c++) {
             s->fs_y[0][c] = s->fs_Flast[c] + u * (F[c] - s->fs_Flast[c]);
+            if (s->fs_noise_raw && s->fs_noise[c] > 0.0) s->fs_y[0][c] += s->fs_noise[c] * urand(&s->rng);
             for (k = 0; k < 4; k++) s->fs_y[k + 1][c] += s->fs_alpha[k] * (s->fs_y[k][c] - s->fs_y[k + 1][c]);
         }
         s->fs_tick = j;
@@ -942,14 +958,14 @@ static void sensor_advance(rt_sim *s, double t, const double *F)
     s->fs_tlast = t;
 }
 
-/* Sensor output: selected filter stage + uniform noise, ADC quantisation, range limits (Table B-6).
+/* Sensor output: selected filter stage + uniform noise (without fs_noise_raw), ADC quantisation, range limits (Table B-6).
  * Returns 1 on overload (reading clipped), 0 otherwise. */
 static int sensor_read(rt_sim *s, double t, double *out)
 {
     int c, over = 0;
     for (c = 0; c < 6; c++) {
         double v = s->fs_y[s->fs_stage][c];
-        if (s->fs_noise[c] > 0.0) v += s->fs_noise[c] * urand(&s->rng);
+        if (!s->fs_noise_raw && s->fs_noise[c] > 0.0) v += s->fs_noise[c] * urand(&s->rng);
         if (s->fs_bits > 0) {
             double lsb = s->fs_range[c] / ldexp(1.0, s->fs_bits - 1);
             v = lsb * floor(v / lsb + 0.5);
@@ -1160,9 +1176,11 @@ long rt_run(rt_sim *s, const double *tk, long nk, double *log)
             row[LG_Pt + i] = s->Pt[i];
             row[LG_eo + i] = eo[i];
             row[LG_F + i] = Fc[i];
-            row[LG_Fm + i] = s->c_F[i];
             row[LG_F2 + i] = s->c2 ? s->F2[i] : 0.0;
+            row[LG_Fm + i] = s->c_F[i];
+            row[LG_Nm + i] = s->c_F[3 + i];
         }
+        mtv3(s->RC, s->Fb + 3, row + LG_N);
         if (s->fault) return k + 1;
     }
     return nk;

@@ -8,8 +8,9 @@
 #ifndef RT_API_H
 #define RT_API_H
 
-/* Most RK4 steps the plant takes between two controller instants (runtime.config reads it). */
-enum rt_limits { RT_MAX_SUBSTEPS = 100000 };
+/* Most RK4 steps the plant takes between two controller instants, most contact points of the tool
+ * (runtime.config reads them). */
+enum rt_limits { RT_MAX_SUBSTEPS = 100000, RT_MAX_CONTACT_POINTS = 8 };
 
 /* One row of the segment table (a fifth-order TG segment, A.2.2.1): times, subtask flags, the
  * segment's impedance [position(3), orientation(3)] and the coefficients c0..c5 of the six
@@ -76,7 +77,9 @@ enum rt_log_vectors {
     LG_qd_d = LG_q_d + RT_N,    /* its rate qd_d (LDPD, joint PID; the measured rates otherwise) */
     LG_F2 = LG_qd_d + RT_N,     /* true force of the second contact point on its surface, base axes */
     LG_a_hat = LG_F2 + 3,       /* parameter estimates a^ (slotine-li; 0 otherwise), RT_P base parameters */
-    LG_WIDTH = LG_a_hat + RT_P
+    LG_N = LG_a_hat + RT_P,     /* true moment robot -> environment about the tool point, axes of {C} */
+    LG_Nm = LG_N + 3,           /* measured moment, axes of {C} */
+    LG_WIDTH = LG_Nm + 3
 };
 
 /* One recorded controller input of rt_time_ctrl (the benchmark's replay). */
@@ -146,9 +149,11 @@ typedef struct rt_sim {
     int encoders;
     double cpr[RT_N];
     double q_lo[RT_N], q_hi[RT_N];
-    /* environment: plane spring/damper with Coulomb friction; external force on the tool */
-    int surface;
-    double s_pt[3], s_n[3], s_k, s_c, s_mu, s_vreg;
+    /* environment: plane spring/damper with Coulomb friction (s_k, s_c, s_mu per contact point) at
+     * the tool point, or at cp_n points cp (tool axes, RT_MAX_CONTACT_POINTS at most: a plate's
+     * corners, H6-5); external force on the tool */
+    int surface, cp_n;
+    double s_pt[3], s_n[3], s_k, s_c, s_mu, s_vreg, cp[3 * RT_MAX_CONTACT_POINTS];
     double x_t0, x_t1, x_f[3];
     /* second contact (S4-5, 4.3.5b-4.3.9): the point c2_p (axes of link c2_body, 1..n; its kinematics by
      * ca_point_kinematics of `ca`, required then) on the plane (c2_pt, unit normal c2_n out of it,
@@ -167,7 +172,7 @@ typedef struct rt_sim {
     /* ---- JR3 force/torque sensor ---- */
     int fs_stage;               /* 0 raw, 1..4: 500, 125, 31.25, 7.81 Hz */
     double fs_rate, fs_alpha[4], fs_range[6], fs_noise[6], fs_nan_at;
-    int fs_bits, fs_overload_fault;
+    int fs_bits, fs_overload_fault, fs_noise_raw;   /* fs_noise_raw 1: noise on the 8 kHz samples, 0: on the reading */
     double fs_y[5][6], fs_tlast, fs_Flast[6];
     long fs_tick;
     unsigned long long rng;
@@ -185,7 +190,8 @@ void rt_orient_err(const double *A, const double *B, double *e);
 void rt_expso3(const double *phi, double *R);
 void rt_orthonormalise(double *R);
 int rt_chol_solve(double *A, int m, double *b);
-void rt_contact_wrench(const rt_sim *s, double t, const double *p, const double *v, double *Fb);
+void rt_contact_wrench(const rt_sim *s, double t, const double *p, const double *R, const double *v,
+                       const double *w, double *Fb);
 /* the loop */
 void rt_reset(rt_sim *s, double t0, const double *q0, const double *qd0);
 void rt_tg_eval(const rt_sim *s, double t, double *out);
