@@ -576,6 +576,11 @@ def plot(R, path: Path):
     return path
 
 
+def sweep_section(R):
+    from .sweep import section
+    return section(R)
+
+
 def write(R: dict, out_dir: Path = BENCH) -> Path:
     out_dir = Path(out_dir)
     lines = ["# rdm benchmark report", "",
@@ -583,7 +588,7 @@ def write(R: dict, out_dir: Path = BENCH) -> Path:
              "described under Machine. Reproduce with `make bench` (the Pinocchio comparison program compiles "
              "once, a few minutes, and is cached in `bench/build/`).", ""]
     for sec in (machine_section, ops_section, timing_section, levels_section, python_section, context_section,
-                pairs_section, avoidance_section, regressor_section, scale_section, runtime_section):
+                pairs_section, avoidance_section, regressor_section, sweep_section, scale_section, runtime_section):
         lines += sec(R)
     md = out_dir / "REPORT.md"
     md.write_text("\n".join(lines).rstrip() + "\n")

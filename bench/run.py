@@ -13,10 +13,11 @@
   9. pair distances against coal's C++ (bench/coal_cpp.py: per pair kind and one REDIESTRO
      collision-avoidance step) and the collision-avoidance step ca_time_step (bench/avoidance.py)
  10. the regressor of every robot against Pinocchio's computeJointTorqueRegressor (bench/regressor.py)
- 11. bench/REPORT.md and bench/scale.png (from bench/build/results.json)
+ 11. rdm sweep's points per second on 1 and 2 Dask workers (bench/sweep.py)
+ 12. bench/REPORT.md and bench/scale.png (from bench/build/results.json)
 
 Options: --quick (few repeats, n = 3, 7 only: a smoke run), --no-scale, --no-pinocchio,
---only pairs,avoidance,regressor (just those pieces, merged into bench/build/results.json and the report).
+--only pairs,avoidance,regressor,sweep (just those pieces, merged into bench/build/results.json and the report).
 """
 from __future__ import annotations
 
@@ -30,6 +31,7 @@ import time
 from pathlib import Path
 
 from . import avoidance, coal_cpp, geometry, harness, naive, pinmodel, pinocchio_cpp, pycall, regressor, report, scale
+from . import sweep
 from .common import BUILD, ROOT, log, machine
 
 KEY_FUNCTIONS = ("inverse_dynamics", "mass_matrix", "bias_forces", "gravity", "coriolis", "pose_jacobian_jdot",
@@ -231,7 +233,7 @@ def main(argv=None) -> int:
     return 0
 
 
-PIECES = ("avoidance", "pairs", "regressor")   # in this order: the CA step's recorded run gives the pairs' REDIESTRO step
+PIECES = ("avoidance", "pairs", "regressor", "sweep")   # in this order: the CA step's recorded run gives the pairs' REDIESTRO step
 
 
 def pieces(R: dict, names, repeats: int, target_us: float, rounds: int):
@@ -253,6 +255,11 @@ def pieces(R: dict, names, repeats: int, target_us: float, rounds: int):
         R["avoidance"] = avoidance.measure(rec, repeats=max(1, rounds) * 3, log=log)
     if "pairs" in names:
         R["pairs"] = coal_cpp.measure(repeats, target_us, rounds, step, log=log)
+    if "sweep" in names:                           # rdm sweep's points per second (bench/sweep.py)
+        try:
+            R["sweep"] = sweep.measure(log=log)
+        except Exception as e:  # noqa: BLE001  (another component: report, do not fail the benchmark)
+            R["sweep"] = {"error": f"{type(e).__name__}: {e}"}
     if "regressor" in names:
         R["regressor"] = regressor.measure(repeats, target_us, rounds)
         for name, g in R["regressor"].items():     # the op-count table's row (the same derivation)

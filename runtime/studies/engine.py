@@ -171,15 +171,18 @@ def run_study(spec: Spec, out, scheduler=None, workers=None, resume=False, quiet
             client, own = _client(scheduler, workers)
         try:
             n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
+            t0 = time.perf_counter()
             _compute(client, todo, spec, out, records, progress, on_record)
+            compute = time.perf_counter() - t0
         finally:
             if own is not None:
                 client.close()
                 own.close()
     else:
-        n_workers = 0
+        n_workers, compute = 0, 0.0
     progress.update("", force=True)
-    return finish(spec, out, records, n_workers, time.perf_counter() - started, quiet)
+    return finish(spec, out, records, n_workers, time.perf_counter() - started, quiet, {
+        "ran": len(todo), "compute_wall_time_s": compute})
 
 
 def _compute(client, todo, spec, out, records, progress, on_record):
@@ -217,8 +220,9 @@ def _compute(client, todo, spec, out, records, progress, on_record):
         raise
 
 
-def finish(spec: Spec, out: Path, records: dict, n_workers: int, wall: float, quiet: bool) -> dict:
-    """results.csv, results.parquet, the plots and summary.json (last) of the recorded points."""
+def finish(spec: Spec, out: Path, records: dict, n_workers: int, wall: float, quiet: bool, this_run: dict) -> dict:
+    """results.csv, results.parquet, the plots and summary.json (last) of the recorded points;
+    `this_run`: the points this invocation ran and the wall time from their submission to the last."""
     from ..scenarios import write_summary
     recs = [records[i] for i in sorted(records)]
     cols, data = table.rows(spec.parameters, spec.collect, recs)
@@ -229,7 +233,7 @@ def finish(spec: Spec, out: Path, records: dict, n_workers: int, wall: float, qu
                "parameters": list(spec.parameters), "points": len(spec.points), "done": by["done"],
                "failed": by["fault"] + by["error"] + by["lost"], "statuses": by, "workers": n_workers,
                "retries": RETRIES, "point_wall_time_s": _stats([r["wall_time_s"] for r in recs]),
-               "wall_time_s": wall, "plots": []}
+               "wall_time_s": wall, **this_run, "plots": []}
     plot = None
     if spec.report is not None:
         extra = points_mod.hook("report", spec.report)(cols, data, spec, out)

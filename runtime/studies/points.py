@@ -27,6 +27,7 @@ AXES3 = ("x", "y", "z")
 SEGMENT_VECTORS = {"M": AXES6, "B": AXES6, "K": AXES6, "F": AXES6, "position": AXES3, "orientation": AXES3}
 SEGMENT_SCALARS = ("T", "position_flag", "orientation_flag", "S")
 _ROBOTS: dict = {}                 # robot target -> rdm.Robot, per process
+_DOCS: dict = {}                   # the last scenario file read: (path, size, mtime) -> Document
 LOADS = {"robots": 0}              # robots loaded by this process (the engine reports it per point)
 
 
@@ -128,11 +129,21 @@ def apply(data: dict, name: str, value, folder: Path):
     obj[last] = value
 
 
+def scenario_file(path: Path) -> yamlsafe.Document:
+    """The scenario file's Document, read once per process while its size and mtime stay the same."""
+    st = path.stat()
+    key = (str(path), st.st_size, st.st_mtime_ns)
+    if key not in _DOCS:
+        _DOCS.clear()
+        _DOCS[key] = yamlsafe.load(path)
+    return _DOCS[key]
+
+
 def scenario_document(job: Job):
     """(document with the point's values set, the scenario's robot target, its measures, its folder)."""
     from ..scenarios import ch4, scenario_robot
     path = Path(job.scenario)
-    doc = yamlsafe.load(path)
+    doc = scenario_file(path)
     measures = ch4.parse_measures(doc)
     named, doc = scenario_robot(doc, path.parent)
     data = copy.deepcopy(doc.data)

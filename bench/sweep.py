@@ -1,0 +1,95 @@
+"""`rdm sweep` throughput for `make bench` (issue 12: points per second on 1 and 2 workers, aim >= 1.8x
+on 2; what one point costs).
+
+The short scenario: table5-3 (5.4.3: REDIESTRO's dynamic plant with friction, 13 s, both the original
+and the modified AHIC per point) over a grid of 32 values of the modified AHIC's K_p. On a
+LocalCluster of 1 and then 2 worker processes (one thread each), started before the clock and warmed
+by a first small study (each worker loads the robot once), the measured study's points per second are
+its points over the time from their submission to the last result (the engine's
+compute_wall_time_s: scheduling, the points, persisting each). One point's cost: its median time inside the worker
+(parse, simulate, summarise, collect), and the same point called in this process without Dask.
+"""
+from __future__ import annotations
+
+import logging
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+POINTS = 32
+WARM = 4
+SPEC = """
+study: bench-sweep
+scenario: table5-3
+grid:
+  variants.modified.controller.kp: {{start: 60, stop: 160, num: {n}}}
+collect:
+  error_n: runs.modified.max_abs_force_error_n
+"""
+
+
+def _spec(n: int):
+    from rdm import yamlsafe
+    from runtime.studies.spec import parse_spec
+    return parse_spec(yamlsafe.parse(SPEC.format(n=n), "bench/sweep.py"), Path("."))
+
+
+def measure(log=print) -> dict:
+    import dask
+    from distributed import Client, LocalCluster
+    from runtime.studies import points
+    from runtime.studies.engine import RETRIES, jobs, run_study
+    spec = _spec(POINTS)
+    job = jobs(spec)[0]
+    points.run(job)                                        # load the robot here first
+    serial = []
+    for j in jobs(spec)[:8]:
+        t = time.perf_counter()
+        rec = points.run(j)
+        serial.append(time.perf_counter() - t)
+        assert rec["status"] == "done", rec
+    out = {"points": POINTS, "scenario": "table5-3 (two variants, 13 s)", "serial_point_s": statistics.median(serial)}
+    for n in (1, 2):
+        with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES}):
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   silence_logs=logging.ERROR)
+        client = Client(cluster)
+        try:
+            with tempfile.TemporaryDirectory() as tmp:
+                run_study(_spec(WARM), Path(tmp) / "warm", client=client, quiet=True)
+                s = run_study(spec, Path(tmp) / "run", client=client, quiet=True)
+        finally:
+            client.close()
+            cluster.close()
+        assert s["done"] == POINTS, s
+        pps = POINTS / s["compute_wall_time_s"]
+        out[f"workers_{n}"] = {"points_per_s": pps, "compute_wall_time_s": s["compute_wall_time_s"],
+                               "point_median_s": s["point_wall_time_s"]["median"]}
+        log(f"sweep: {n} worker(s): {pps:.2f} points/s ({POINTS} points in {s['compute_wall_time_s']:.2f} s; "
+            f"median point {s['point_wall_time_s']['median'] * 1e3:.0f} ms in the worker)")
+    out["speedup_2"] = out["workers_2"]["points_per_s"] / out["workers_1"]["points_per_s"]
+    w1 = out["workers_1"]
+    out["overhead_per_point_s"] = w1["compute_wall_time_s"] / POINTS - w1["point_median_s"]
+    return out
+
+
+TARGET_SPEEDUP = 1.8
+
+
+def section(R) -> list:
+    S = R.get("sweep")
+    if not S:
+        return []
+    if "error" in S:
+        return ["## Parameter studies (issue 12)", "", f"Not measured: {S['error']}", ""]
+    w1, w2 = S["workers_1"], S["workers_2"]
+    return ["## Parameter studies (issue 12)", "",
+            " ".join(__doc__.split("\n\n")[1].split()), "",
+            "| workers | points/s | wall s | median point ms |", "|---|---|---|---|",
+            f"| 1 | {w1['points_per_s']:.2f} | {w1['compute_wall_time_s']:.2f} | {w1['point_median_s'] * 1e3:.0f} |",
+            f"| 2 | {w2['points_per_s']:.2f} | {w2['compute_wall_time_s']:.2f} | {w2['point_median_s'] * 1e3:.0f} |",
+            "",
+            f"Speed-up on 2 workers: **{S['speedup_2']:.2f}×** (aim ≥ {TARGET_SPEEDUP}×). One point in this process "
+            f"without Dask: {S['serial_point_s'] * 1e3:.0f} ms; Dask's and the engine's cost per point on one "
+            f"worker (wall per point less the point's own time): {S['overhead_per_point_s'] * 1e3:.1f} ms.", ""]
