@@ -181,7 +181,8 @@ def _base_parameters(ch: Chain) -> BaseParameters:
     K = np.eye(len(candidates))[kept]
     if dependent:
         beta = np.linalg.lstsq(W[:, kept], W[:, dependent], rcond=None)[0]
-        beta[np.abs(beta) < COEF_TOL] = 0.0
+        whole = np.round(beta)           # an integer coefficient (equal columns: 1) without the rounding noise
+        beta = np.where(np.abs(beta - whole) < COEF_TOL * np.maximum(1.0, np.abs(beta)), whole, beta)
         K[:, dependent] = beta
     T = K @ A[candidates]
     T[np.abs(T) < COEF_TOL] = 0.0
