@@ -126,26 +126,16 @@ def fusions(fn: ir.Function) -> dict:
 def body(fn: ir.Function, robot: str, batch_early) -> list:
     """[(statement, comment or None)] of the function's C body, each through rdm.escape. The outputs are
     stored after the last statement, or for a streamed function (`ir.schedule`) each where its value is
-    formed, every input read into a local first and an output with zero elements zeroed by one loop
-    (a function of many outputs: thousands of values live at once until the end, input reads behind
-    thousands of stores, or thousands of stores, cost gcc's register allocator and alias analysis
+    formed, every input read into a local first (a function of many outputs: thousands of values live at once until the end, or
+    input reads behind thousands of stores, cost gcc's register allocator and alias analysis
     super-linear time; the outputs must not alias the inputs, as the header states)."""
     stream = fn.streamed
     names = {}
     lines = []
     stores = {}                     # node -> the output elements it is stored to
     flat = [f"{oname}[{i}]" for oname, size, _ in fn.outputs for i in range(size)]
-    zero = {k for k, n in enumerate(fn.nodes) if n == ("const", 0.0)}
-    zeroing, j = [], 0
-    for oname, size, _ in fn.outputs:
-        ks = fn.outs[j:j + size]
-        zeroed = stream and any(k in zero for k in ks)
-        if zeroed:
-            zeroing.append((f"for (int i = 0; i < {size}; ++i) {oname}[i] = 0.0;", f"{oname}'s zero elements"))
-        for i, k in enumerate(ks):
-            if not (zeroed and k in zero):
-                stores.setdefault(k, []).append(f"{oname}[{i}]")
-        j += size
+    for j, k in enumerate(fn.outs):
+        stores.setdefault(k, []).append(flat[j])
     batch, early = batch_early
     slot = {a: i for i, a in enumerate(batch)}
     fused = fusions(fn)
@@ -193,13 +183,10 @@ def body(fn: ir.Function, robot: str, batch_early) -> list:
         lines.append((f"{ctype} {name} = {expr};", None))
         names[k] = name
 
-    if stream:                      # the inputs read first, then the zeros, then the outputs that are inputs
-        read = [k for k, n in enumerate(fn.nodes) if n[0] == "in"]
-        for k in read:
-            define(k)
-        lines.extend(zeroing)
-        for k in read:
-            lines.extend((f"{out} = {names[k]};", None) for out in stores.get(k, ()))
+    if stream:                      # the inputs first
+        for k, n in enumerate(fn.nodes):
+            if n[0] == "in":
+                emit(k)
     if batch:
         for k in sorted(early):
             emit(k)

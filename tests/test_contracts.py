@@ -50,7 +50,7 @@ def count_source(c_text: str) -> dict:
                 calls["sin"] = calls.get("sin", 0) + k
                 calls["cos"] = calls.get("cos", 0) + k
                 line = line[:batch.start()]
-            if "=" not in line or line.lstrip().startswith("for ("):   # a streamed output's zeroing loop
+            if "=" not in line:
                 continue
             rhs = _NEG_LITERAL.sub("0", line.split("=", 1)[1])
             for op in _BINARY.findall(rhs):
