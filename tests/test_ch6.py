@@ -132,3 +132,120 @@ def test_raw_noise_through_the_cascade(red, stage, where):
         h = out
     var = 16.0 / 3 * (np.sum(h ** 2) if where == "raw" else 1.0)
     np.testing.assert_allclose(fm.var(axis=0), var, rtol=0.15)
+
+
+PLATE = np.array([[0.02, 0.075, 0.075], [0.0, -0.075, 0.075], [-0.01, -0.075, -0.075], [0.0, 0.075, -0.075]])
+
+
+def _plate_sim(red, k=2500.0, c=0.0, mu=0.0):
+    sim = Simulation(red, load("ch6-misoriented", red).runs[0])
+    s = sim.s
+    n = np.array([0.0941, -0.0793, 0.9924])
+    s.surface, s.s_pt, s.s_n = 1, [0.1, 0.2, 0.3], list(n / np.linalg.norm(n))
+    s.s_k, s.s_c, s.s_mu, s.s_vreg, s.cp_n = k, c, mu, 0.005, len(PLATE)
+    s.cp[0:3 * len(PLATE)] = list(PLATE.ravel())
+    s.x_t0 = s.x_t1 = np.inf
+    return sim
+
+
+def _wrench(sim, p, R, v, w):
+    Fb = np.zeros(6)
+    args = [sim.ptr(np.ascontiguousarray(a, float)) for a in (p, np.ravel(R), v, w)]
+    sim.core.lib.rt_contact_wrench(sim.s, 0.0, *args, sim.ptr(Fb))
+    return Fb
+
+
+def _rot(phi):
+    th = np.linalg.norm(phi)
+    K = np.array([[0, -phi[2], phi[1]], [phi[2], 0, -phi[0]], [-phi[1], phi[0], 0]]) / (th or 1.0)
+    return np.eye(3) + np.sin(th) * K + (1 - np.cos(th)) * K @ K
+
+
+def _pose(rng, depth=0.004):
+    """A tool pose with the plate's corners around the plane (some in, some out), rates at random."""
+    R = _rot(rng.normal(size=3) * 0.3) @ np.array([[0, 1, 0], [0, 0, -1], [-1, 0, 0]], float)
+    p = np.array([0.1, 0.2, 0.3]) + rng.normal(size=3) * 0.05
+    n = np.array([0.0941, -0.0793, 0.9924]) / np.linalg.norm([0.0941, -0.0793, 0.9924])
+    r = PLATE @ R.T
+    p = p - (np.mean((p + r - [0.1, 0.2, 0.3]) @ n) + depth) * n        # the corners' mean depth
+    return p, R, rng.normal(size=3) * 0.02, rng.normal(size=3) * 0.2, n
+
+
+def test_plate_contact_by_hand(red):
+    """The plate's wrench (robot -> plane, about the tool point): each corner r_i = R c_i at depth
+    d_i = -n.(p + r_i - s) > 0 pushes k d_i + c (rate in), no pull, friction mu f_n along its sliding
+    velocity v + w x r_i (regularised), the moments r_i x f_i summed: numpy, corner by corner."""
+    sim = _plate_sim(red, c=40.0, mu=0.3)
+    rng = np.random.default_rng(3)
+    touching = []
+    for _ in range(20):
+        p, R, v, w, n = _pose(rng)
+        F = np.zeros(6)
+        for c in PLATE:
+            r = R @ c
+            d = -(p + r - [0.1, 0.2, 0.3]) @ n
+            vk = v + np.cross(w, r)
+            touching.append(d > 0)
+            if d <= 0:
+                continue
+            fn = max(0.0, 2500.0 * d - 40.0 * (vk @ n))
+            vt = vk - (vk @ n) * n
+            f = -(fn * n - 0.3 * fn * vt / np.sqrt(vt @ vt + 0.005 ** 2))
+            F += np.r_[f, np.cross(r, f)]
+        np.testing.assert_allclose(_wrench(sim, p, R, v, w), F, atol=1e-12)
+    assert 0.2 < np.mean(touching) < 0.8          # corners in and out of the plane
+
+
+def test_plate_flat_and_tilted_balance(red):
+    """Flat on the plane, 4 mm in: 4 k d along -n, no moment; tilted by theta about the plate's y axis
+    (corners at z = +-a in tool axes): the force is unchanged while all corners touch and the moment
+    about y is 4 k a^2 sin(theta) cos(theta) (two corners deeper, two shallower by a sin theta)."""
+    sim = _plate_sim(red)
+    s = sim.s
+    s.cp[0:12] = [0, 0.075, 0.075, 0, -0.075, 0.075, 0, -0.075, -0.075, 0, 0.075, -0.075]
+    s.s_n = [0.0, 0.0, 1.0]
+    R0 = np.array([[0, 1, 0], [0, 0, -1], [-1, 0, 0]], float)      # tool x down, the plate horizontal
+    p = np.array([0.1, 0.2, 0.3 - 0.004])
+    F = _wrench(sim, p, R0, np.zeros(3), np.zeros(3))
+    np.testing.assert_allclose(F, [0, 0, -4 * 2500 * 0.004, 0, 0, 0], atol=1e-12)
+    th = np.radians(1.0)
+    R = _rot(R0 @ [0, th, 0]) @ R0                 # about the tool's y axis
+    F = _wrench(sim, p, R, np.zeros(3), np.zeros(3))
+    a = 0.075
+    np.testing.assert_allclose(F[:3], [0, 0, -4 * 2500 * 0.004], atol=1e-9)
+    moment = (R0 @ [0, 1, 0]) @ F[3:]
+    assert abs(moment) == pytest.approx(4 * 2500 * a * a * np.sin(th) * np.cos(th), rel=1e-9)
+
+
+def test_plate_energy(red):
+    """No damping or friction: the corners' springs store U = sum k d_i^2 / 2, and the wrench the robot
+    exerts is its gradient: dU = F . dp + N . dphi for a translation dp and a rotation dphi (base
+    axes, R -> exp(dphi) R), by central differences."""
+    sim = _plate_sim(red)
+    rng = np.random.default_rng(5)
+    n = np.array(list(sim.s.s_n))
+
+    def U(p, R):
+        d = -((p + PLATE @ R.T - [0.1, 0.2, 0.3]) @ n)
+        return 0.5 * 2500.0 * np.sum(np.maximum(d, 0.0) ** 2)
+    h = 1e-6
+    for _ in range(10):
+        p, R, _, _, _ = _pose(rng)
+        W = _wrench(sim, p, R, np.zeros(3), np.zeros(3))
+        grad = [(U(p + h * e, R) - U(p - h * e, R)) / (2 * h) for e in np.eye(3)]
+        grad += [(U(p, _rot(h * e) @ R) - U(p, _rot(-h * e) @ R)) / (2 * h) for e in np.eye(3)]
+        np.testing.assert_allclose(W, grad, atol=1e-6)
+
+
+def test_misoriented_h6_5(runs):
+    """H6-5 (Fig. 6.10): at first contact the 5 deg misorientation gives a moment of ~1 N m, which the
+    torque-controlled rotations take down (below a quarter of the peak, the plate within 0.5 deg of the
+    surface) while 20 N is held (within 1.5 N); the contact was made with the plate 4-6 deg off."""
+    summary, logs = runs("ch6-misoriented")
+    e = summary["runs"]["default"]
+    assert e["peak_torque_nm"] > 0.5
+    assert 4.0 < e["misalignment_at_peak_deg"] < 7.1
+    assert e["misalignment_final_deg"] < 0.5
+    assert e["torque_final_nm"] < 0.25 * e["peak_torque_nm"]
+    assert e["torque_below_25pct_after_s"] is not None
+    assert e["desired_force_n"] == -20.0 and abs(e["force_final_n"] + 20.0) < 1.5

@@ -13,7 +13,7 @@ measures plot; a scenario lists them under `measure:` beside the Chapter 4 ones 
   value K_E_DESIGN (its 2.53 s prediction); the next segment's (sliding) mean, spread and largest
   error; the spread of the measured (filtered) force, the noise the controller sees.
 - plate (H6-5, Fig. 6.10): the moment the tool exerts about its point (true, axes of {C}): its largest
-  norm, the time from that peak until it stays below PLATE_TORQUE_BAND of the peak, its mean over the
+  norm, the times from that peak until it stays below PLATE_TORQUE_BANDS of the peak, its mean over the
   last TAIL_S; the force along the force axis there; the angle between the tool's x axis (the plate
   normal) and the surface normal at the start and at the end.
 - strawman1 (H6-6, Figs 6.14-6.16): the normal force's mean and spread over STRAWMAN1_WINDOW_S (the
@@ -38,7 +38,7 @@ STATIC_S = 5.0            # s: the static error and spread over a segment's last
 SETTLE_S = 0.5            # s: a segment's start transient skipped by the sliding statistics
 TAIL_S = 1.0
 K_E_DESIGN = 1e4          # N/m: the thesis' conservative contact stiffness (6.3.14, D.3)
-PLATE_TORQUE_BAND = 0.1   # the torque has decayed: below 10 % of its peak for good
+PLATE_TORQUE_BANDS = (0.5, 0.25)   # the torque's decay: below half, a quarter of its peak for good
 STRAWMAN1_WINDOW_S = (15.0, 80.0)
 SLIDING_SPEED = 1e-3      # m/s: the tool slides (friction statistics) above this speed
 IDEAL_SPAN_S = 60.0       # s: the ideal force response's horizon (1 ms grid)
@@ -187,20 +187,24 @@ def plate(robot, res) -> tuple[dict, dict]:
     tn = np.linalg.norm(L["N"], axis=1)
     ip = int(np.argmax(tn))
     after = t >= t[ip]
-    decay = settle_time(t[after], tn[after], PLATE_TORQUE_BAND * tn[ip])
     fz = [(k, a) for k, a in _force_segments(res)]
     k, a = fz[-1] if fz else (len(res.plan.table) - 1, 2)
     # the plate normal (tool x) against the surface normal: pressing, x points into the surface (-n)
     xs = np.array([robot.forward_kinematics(q)[1][:, 0] for q in (L["q"][ip], L["q"][-1])])
     ang = np.degrees(np.arccos(np.clip(-xs @ n, -1.0, 1.0)))
     fields = {"peak_torque_nm": float(tn[ip]), "peak_torque_s": float(t[ip]),
-              "torque_decay_time_s": decay - float(t[ip]) if decay is not None else None,
+              **{f"torque_below_{int(100 * f)}pct_after_s": _after(settle_time(t[after], tn[after], f * tn[ip]), t[ip])
+                 for f in PLATE_TORQUE_BANDS},
               "torque_final_nm": float(np.mean(tn[t >= t[-1] - TAIL_S])),
               "force_final_n": float(np.mean(L["F"][t >= t[-1] - TAIL_S, a])),
               "desired_force_n": cfg.task.segments[k].F[a],
               "misalignment_at_peak_deg": float(ang[0]), "misalignment_final_deg": float(ang[1])}
     return fields, {"|N| true [N m]": tn, **{f"N_{c} [N m]": L["N"][:, i] for i, c in enumerate("xyz")},
                     f"F_{'xyz'[a]} [N]": L["F"][:, a]}
+
+
+def _after(t1, t0):
+    return t1 - float(t0) if t1 is not None else None
 
 
 def strawman1(robot, res) -> tuple[dict, dict]:
