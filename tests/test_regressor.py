@@ -1,6 +1,7 @@
 """The generated Slotine-Li regressor: Y theta = M qdd_r + C qd_r + G against Pinocchio (crba,
 computeCoriolisMatrix, computeGeneralizedGravity on a model built independently, reference.py), against
-inverse_dynamics at qd_r = qd, qdd_r = qdd, and theta a set of base parameters (full column rank)."""
+inverse_dynamics at qd_r = qd, qdd_r = qdd, and theta a set of base parameters (full column rank);
+the friction columns and base_parameters.of(model) against Pinocchio too."""
 from __future__ import annotations
 
 import numpy as np
@@ -20,24 +21,26 @@ def _samples(model, count, seed):
     return [(random_q(model, rng), *(rng.normal(0.0, 1.0, n) for _ in range(3))) for _ in range(count)]
 
 
+def _pinocchio_torque(model, q, qd, qd_r, qdd_r):
+    """M(q) qdd_r + C(q, qd) qd_r + G(q) of a RobotModel by Pinocchio."""
+    pm = ref.pinocchio_model(model)
+    pd = pm.createData()
+    M = pin.crba(pm, pd, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    return M @ qdd_r + pin.computeCoriolisMatrix(pm, pd, q, qd) @ qd_r + pin.computeGeneralizedGravity(pm, pd, q)
+
+
 @pytest.mark.parametrize("name", ROBOTS)
 def test_regressor_matches_pinocchio(name):
     """Y theta = M(q) qdd_r + C(q, qd) qd_r + G(q) (armature in M), C the Christoffel matrix."""
     robot = get_robot(name, "casadi")
     names, theta = robot.base_parameters.names, robot.base_parameters.values
     assert len(names) == len(theta) == len(set(names))
-    pm = ref.pinocchio_model(robot.model)
-    pd = pm.createData()
     worst = 0.0
     for q, qd, qd_r, qdd_r in _samples(robot.model, 10, 1):
         Y = robot.regressor(q, qd, qd_r, qdd_r)
         assert Y.shape == (robot.n, len(theta))
-        M = pin.crba(pm, pd, q)
-        M = np.triu(M) + np.triu(M, 1).T
-        C = pin.computeCoriolisMatrix(pm, pd, q, qd).copy()
-        G = pin.computeGeneralizedGravity(pm, pd, q).copy()
-        want = M @ qdd_r + C @ qd_r + G
-        e = rel_err(Y @ theta, want)
+        e = rel_err(Y @ theta, _pinocchio_torque(robot.model, q, qd, qd_r, qdd_r))
         worst = max(worst, e)
         assert e < TOL, f"{name}: Y theta vs Pinocchio {e:.3e}"
     print(f"{name}: p = {len(theta)}, max relative |Y theta - Pinocchio| = {worst:.2e}")
@@ -84,15 +87,6 @@ def test_regrouping_gives_the_values(name):
     for name_k, value in zip(bp.names, bp.values):
         recomputed = sum(c * phys[p] for c, p in bp.regrouping[name_k])
         assert abs(recomputed - value) <= 1e-9 * max(1.0, abs(value)), (name, name_k, recomputed, value)
-
-
-def _pinocchio_torque(model, q, qd, qd_r, qdd_r):
-    """M(q) qdd_r + C(q, qd) qd_r + G(q) of a RobotModel by Pinocchio."""
-    pm = ref.pinocchio_model(model)
-    pd = pm.createData()
-    M = pin.crba(pm, pd, q)
-    M = np.triu(M) + np.triu(M, 1).T
-    return M @ qdd_r + pin.computeCoriolisMatrix(pm, pd, q, qd) @ qd_r + pin.computeGeneralizedGravity(pm, pd, q)
 
 
 @pytest.mark.parametrize("name", ROBOTS)
