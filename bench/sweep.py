@@ -52,7 +52,7 @@ def measure(log=print) -> dict:
     out = {"points": POINTS, "scenario": "table5-3 (two variants, 13 s)", "serial_point_s": statistics.median(serial)}
     for n in (1, 2):
         with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                                    silence_logs=logging.ERROR)
         client = Client(cluster)
         try:

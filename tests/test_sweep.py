@@ -14,13 +14,11 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("distributed")
-
-from rdm import yamlsafe                                                     # noqa: E402
-from rdm.cli import main                                                     # noqa: E402
-from rdm.errors import RdmInputError                                         # noqa: E402
-from runtime.studies.engine import run_study                                 # noqa: E402
-from runtime.studies.spec import parse_spec                                  # noqa: E402
+from rdm import yamlsafe
+from rdm.cli import main
+from rdm.errors import RdmInputError
+from runtime.studies.engine import run_study
+from runtime.studies.spec import parse_spec
 
 HERE = Path(__file__).parent
 
@@ -60,8 +58,8 @@ def client():
     from distributed import Client, LocalCluster
     import dask
     import logging
-    with dask.config.set({"distributed.scheduler.allowed-failures": 3, "distributed.worker.daemon": False}):
-        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    with dask.config.set({"distributed.scheduler.allowed-failures": 3}):
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                                silence_logs=logging.ERROR)
     c = Client(cluster)
     yield c
@@ -218,3 +216,62 @@ def test_task_file_round_trip():
     again = task_mod.parse_yaml_task(doc, ("task",))
     strip = [{k: v for k, v in vars(s).items() if k != "line"} for s in t.segments]
     assert strip == [{k: v for k, v in vars(s).items() if k != "line"} for s in again.segments]
+
+
+def _free_port() -> int:
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_killed_scheduler_then_resume(client, tmp_path):
+    """A sweep on an external cluster (--scheduler) whose scheduler is killed stops with a fault that
+    says --resume; resuming on another cluster runs only the points without a record."""
+    import subprocess
+    import sys
+    from rdm.errors import RdmFault
+    log = tmp_path / "log"
+    log.mkdir()
+    port = _free_port()
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")])}
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "env": env}
+    sched = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                              "--port", str(port), "--no-dashboard"], **quiet)
+    workers = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", f"tcp://127.0.0.1:{port}",
+                                "--nworkers", "2", "--nthreads", "1", "--no-dashboard"], **quiet)
+    try:
+        spec = probe_spec(log, a="[1, 2, 3, 4, 5, 6, 7, 8]", b="[1, 2]", sleep=0.3)
+        out = tmp_path / "out"
+
+        def kill_scheduler(rec, client):
+            if len(list((out / "points").glob("*.json"))) == 3:
+                sched.send_signal(signal.SIGKILL)
+        with pytest.raises(RdmFault, match="--resume"):
+            run_study(spec, out, scheduler=f"tcp://127.0.0.1:{port}", quiet=True, on_record=kill_scheduler)
+    finally:
+        for p in (workers, sched):
+            p.kill()
+            p.wait()
+    kept = {json.loads(p.read_text())["index"] for p in (out / "points").glob("*.json")}
+    assert len(kept) == 3
+    before = len(executions(log))
+    s = run_study(spec, out, client=client, quiet=True, resume=True)
+    assert (s["done"], s["ran"]) == (16, 13) and len(executions(log)) - before == 13
+
+
+def test_cli_runs_a_study_on_its_own_local_cluster(tmp_path, capsys):
+    spec = tmp_path / "s.yaml"
+    spec.write_text("study: tiny\npoint: impedance-stability\nset: {duration_s: 5}\n"
+                    "grid: {xi: [0.5, 1.0], omega_n: [20, 70, 120]}\nreport: impedance-stability\n")
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--workers", "2"]) == 0
+    err = capsys.readouterr()
+    assert "6 of 6 points done, 0 failed" in err.out and "2 workers" in err.out
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    # xi = 0.5: 70 rad/s inside both (71.1 exact, 76.4 Pade); xi = 1: 70 between (64.7 < 70 < 76.4)
+    assert s["agreement"] == pytest.approx(5 / 6) and s["agreement_exact_delay"] == 1.0
+    header = (tmp_path / "out" / "results.csv").read_text().splitlines()[0].split(",")
+    assert header[:5] == ["point", "xi", "omega_n", "stable_simulated", "stable_analytic"]
+    assert (tmp_path / "out" / "tiny.png").stat().st_size > 10_000
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--workers", "2", "--resume"]) == 0
+    assert "6 of 6 points done" in capsys.readouterr().out

@@ -16,6 +16,7 @@ ones); a folder that holds another study's points is refused.
 """
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -119,9 +120,9 @@ def _client(scheduler, workers):
         except (OSError, TimeoutError, ValueError) as e:
             raise RdmInputError("--scheduler", f"cannot connect to {scheduler}: {e}") from None
     n = workers if workers is not None else (os.cpu_count() or 1)
-    with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES,
-                          "distributed.worker.daemon": False}):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    # its HTTP server on a free loopback port (no clash with another cluster's 8787)
+    with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                                silence_logs=logging.ERROR)
     return Client(cluster), cluster
 
@@ -160,15 +161,16 @@ def run_study(spec: Spec, out, scheduler=None, workers=None, resume=False, quiet
     todo = [j for j in all_jobs if j.index not in kept]
     if todo:
         prepare(spec, todo[0])
-    progress = Progress(len(all_jobs), len(kept), open(os.devnull, "w") if quiet else None)
+    progress = Progress(len(all_jobs), len(kept), io.StringIO() if quiet else None)
     for r in kept.values():
         progress.done += r["status"] == "done"
         progress.failed += r["status"] != "done"
     records = dict(kept)
-    own = None
+    own = None                                  # (client, cluster or None) made here: closed here
     if todo:
         if client is None:
-            client, own = _client(scheduler, workers)
+            own = _client(scheduler, workers)
+            client = own[0]
         try:
             n_workers = len(client.scheduler_info(n_workers=-1)["workers"])
             t0 = time.perf_counter()
@@ -176,8 +178,9 @@ def run_study(spec: Spec, out, scheduler=None, workers=None, resume=False, quiet
             compute = time.perf_counter() - t0
         finally:
             if own is not None:
-                client.close()
-                own.close()
+                own[0].close(timeout=5)
+                if own[1] is not None:
+                    own[1].close()
     else:
         n_workers, compute = 0, 0.0
     progress.update("", force=True)
