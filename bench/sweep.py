@@ -11,7 +11,6 @@ compute_wall_time_s: scheduling, the points, persisting each). One point's cost:
 """
 from __future__ import annotations
 
-import logging
 import statistics
 import tempfile
 import time
@@ -36,10 +35,8 @@ def _spec(n: int):
 
 
 def measure(log=print) -> dict:
-    import dask
-    from distributed import Client, LocalCluster
     from runtime.studies import points
-    from runtime.studies.engine import RETRIES, jobs, run_study
+    from runtime.studies.engine import jobs, local_client, run_study
     spec = _spec(POINTS)
     job = jobs(spec)[0]
     points.run(job)                                        # load the robot here first
@@ -51,10 +48,7 @@ def measure(log=print) -> dict:
         assert rec["status"] == "done", rec
     out = {"points": POINTS, "scenario": "table5-3 (two variants, 13 s)", "serial_point_s": statistics.median(serial)}
     for n in (1, 2):
-        with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
-                                   silence_logs=logging.ERROR)
-        client = Client(cluster)
+        client, cluster = local_client(n)
         try:
             with tempfile.TemporaryDirectory() as tmp:
                 run_study(_spec(WARM), Path(tmp) / "warm", client=client, quiet=True)

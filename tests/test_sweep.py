@@ -17,7 +17,7 @@ import pytest
 from rdm import yamlsafe
 from rdm.cli import main
 from rdm.errors import RdmInputError
-from runtime.studies.engine import run_study
+from runtime.studies.engine import local_client, run_study
 from runtime.studies.spec import parse_spec
 
 HERE = Path(__file__).parent
@@ -55,13 +55,7 @@ def executions(log_dir) -> list:
 
 @pytest.fixture(scope="module")
 def client():
-    from distributed import Client, LocalCluster
-    import dask
-    import logging
-    with dask.config.set({"distributed.scheduler.allowed-failures": 3}):
-        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
-                               silence_logs=logging.ERROR)
-    c = Client(cluster)
+    c, cluster = local_client(2)
     yield c
     c.close()
     cluster.close()

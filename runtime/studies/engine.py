@@ -109,22 +109,29 @@ class Progress:
             self.last = now
 
 
-def _client(scheduler, workers):
-    """(client, cluster or None): the scheduler at `scheduler`, or a new LocalCluster of processes."""
+def local_client(workers: int | None = None):
+    """(client, cluster): a new LocalCluster of `workers` processes (default: the cores), one thread
+    each, RETRIES reschedulings of a point whose worker died, its HTTP server on a free loopback port
+    (no clash with another cluster's 8787)."""
     import dask
     import logging
     from distributed import Client, LocalCluster
-    if scheduler is not None:
-        try:
-            return Client(scheduler, timeout="10s"), None
-        except (OSError, TimeoutError, ValueError) as e:
-            raise RdmInputError("--scheduler", f"cannot connect to {scheduler}: {e}") from None
     n = workers if workers is not None else (os.cpu_count() or 1)
-    # its HTTP server on a free loopback port (no clash with another cluster's 8787)
     with dask.config.set({"distributed.scheduler.allowed-failures": RETRIES}):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
                                silence_logs=logging.ERROR)
     return Client(cluster), cluster
+
+
+def _client(scheduler, workers):
+    """(client, cluster or None): the scheduler at `scheduler`, or a new local cluster."""
+    if scheduler is None:
+        return local_client(workers)
+    from distributed import Client
+    try:
+        return Client(scheduler, timeout="10s"), None
+    except (OSError, TimeoutError, ValueError) as e:
+        raise RdmInputError("--scheduler", f"cannot connect to {scheduler}: {e}") from None
 
 
 def _folder(out: Path, spec: Spec, resume: bool) -> dict:
