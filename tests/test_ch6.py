@@ -249,3 +249,32 @@ def test_misoriented_h6_5(runs):
     assert e["torque_final_nm"] < 0.25 * e["peak_torque_nm"]
     assert e["torque_below_25pct_after_s"] is not None
     assert e["desired_force_n"] == -20.0 and abs(e["force_final_n"] + 20.0) < 1.5
+
+
+def test_strawman1_h6_6(runs):
+    """H6-6 (Table 6-4, Figs 6.14-6.16): the normal force over 15-80 s within 0.1 N of -20 N, its spread
+    below the thesis' 0.6 N (no joint flexibility here: no ~1 Hz ripple); segment 2's static error
+    below the thesis' 0.04 N; the surface friction 2 N (x) and 5 N (y) while sliding; the position
+    errors 2x the static f / k^d = 1.8 / 4.5 mm of (6.3.10): 3-4.5 mm (x) and 7-10 mm (y), the thesis'
+    0.5 / 1 cm."""
+    summary, _ = runs("strawman1")
+    e = summary["runs"]["default"]
+    assert e["window_s"] == [15.0, 80.0] and abs(e["window_mean_force_n"] + 20.0) < 0.1
+    assert e["window_std_force_n"] < 0.6 and e["static_error_n"] < 0.04
+    for s in e["sliding"]:
+        assert s["friction_x_n"] == pytest.approx(2.0, abs=0.1) and s["friction_y_n"] == pytest.approx(5.0, abs=0.15)
+    assert 3.0e-3 < e["max_x_error_m"] < 4.5e-3 and 7e-3 < e["max_y_error_m"] < 10e-3
+    assert [s["segment"] for s in e["segments"]] == [1, 2, 3, 4, 5]
+
+
+def test_strawman1_errors_are_joint_friction(red):
+    """Q-49: without the joints' friction (Table B-5) the sliding errors are the static prediction of
+    (6.3.10), f / k^d with f the 2 N / 5 N friction and k^d 1100 N/m, within 5 %; the uncompensated
+    joint friction (D.0) doubles them."""
+    from runtime.scenarios import ch6
+    cfg = load("strawman1", red).runs[0]
+    cfg.plant["friction"] = False
+    cfg.duration = 50.0
+    f, _ = ch6.strawman1(red, Simulation(red, cfg).run())
+    assert f["max_x_error_m"] == pytest.approx(2.0 / 1100, rel=0.05)
+    assert f["max_y_error_m"] == pytest.approx(5.0 / 1100, rel=0.05)

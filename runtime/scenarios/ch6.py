@@ -40,7 +40,7 @@ TAIL_S = 1.0
 K_E_DESIGN = 1e4          # N/m: the thesis' conservative contact stiffness (6.3.14, D.3)
 PLATE_TORQUE_BANDS = (0.5, 0.25)   # the torque's decay: below half, a quarter of its peak for good
 STRAWMAN1_WINDOW_S = (15.0, 80.0)
-SLIDING_SPEED = 1e-3      # m/s: the tool slides (friction statistics) above this speed
+SLIDING_SPEED = 5e-3      # m/s: the friction statistics while the tool slides faster
 IDEAL_SPAN_S = 60.0       # s: the ideal force response's horizon (1 ms grid)
 
 
@@ -158,8 +158,8 @@ def force_response(robot, res) -> tuple[dict, dict]:
               "static_error_n": float(np.mean(L["F"][late, a]) - Fd),
               "static_std_n": float(np.std(L["F"][late, a])),
               "measured_force_std_n": float(np.std(L["Fm"][late, a]))}
-    if k + 1 < len(res.plan.table):
-        ms = _mask(res, k + 1, SETTLE_S)
+    ms = _mask(res, k + 1, SETTLE_S) if k + 1 < len(res.plan.table) else np.zeros(len(t), bool)
+    if ms.any():
         fs = L["F"][ms, a]
         Fd2 = cfg.task.segments[k + 1].F[a]
         fields.update({"sliding_mean_force_n": float(fs.mean()), "sliding_std_force_n": float(fs.std()),
@@ -220,6 +220,8 @@ def strawman1(robot, res) -> tuple[dict, dict]:
     sliding = []
     for k, _ in segs[1:]:
         m = _mask(res, k, SETTLE_S)
+        if not m.any():                   # after the end of a run that stopped early
+            continue
         e = np.abs(L["P"][m] - L["Pd"][m])
         moving = m & (np.linalg.norm(V[:, :2], axis=1) > SLIDING_SPEED)
         sliding.append({"segment": k + 1, "max_x_error_m": float(e[:, 0].max()), "max_y_error_m": float(e[:, 1].max()),
