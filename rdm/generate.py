@@ -150,7 +150,9 @@ def _generate(model, backend, out, quiet, source, functions, level, estimate, re
             refused["forward_dynamics"] = f"M(q) is singular ({reasons})"
             specs = [s for s in specs if s.name != "forward_dynamics"]
     ch = chain(model, level)
+    t = time.perf_counter()
     theta = next((_theta(s.parameters(ch), model) for s in specs if s.per_parameter), None)
+    theta_s = time.perf_counter() - t        # the rank test: counted in the regressor's derive time
     key = final.name.rsplit("-", 1)[1]
     with build.assembling(final, model.name, REQUIRED) as tmp:
         prog = Progress(len(specs) + 2, quiet)
@@ -161,7 +163,7 @@ def _generate(model, backend, out, quiet, source, functions, level, estimate, re
         for spec in specs:
             t = time.perf_counter()
             fns.append(derive(spec, ch, get_backend(backend)))
-            gen_time[spec.name] = time.perf_counter() - t
+            gen_time[spec.name] = time.perf_counter() - t + (theta_s if spec.per_parameter else 0.0)
             prog.step(f"derive {spec.name}")
         meta = {"version": __version__, "backend": backend, "digest": model.digest, "source": source,
                 "description": model.description or model.name, "convention": model.convention,
