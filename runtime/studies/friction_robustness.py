@@ -25,7 +25,7 @@ def _stats(v) -> dict | None:
 def report(cols: list, data: list, spec, out) -> dict:
     """The |force error| distributions per variant and NAME.png (histograms; error against each
     parameter)."""
-    from rdm.build import write_atomic
+    from .table import pyplot, save_figure
     ix = {c: i for i, c in enumerate(cols)}
     ran = [r for r in data if r[ix["status"]] in ("done", "fault")]
     fine = {v: [r for r in ran if r[ix[f"{v}_fault"]] is None] for v in VARIANTS}     # that variant ran through
@@ -34,9 +34,7 @@ def report(cols: list, data: list, spec, out) -> dict:
              "segment_force_error_n": {v: {c.split("_", 1)[1]: _stats([r[ix[c]] for r in fine[v]])
                                            for c in cols if c.startswith(f"{v}_err_")} for v in VARIANTS},
              "faults": {v: len(ran) - len(fine[v]) for v in VARIANTS}}
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     params = list(spec.parameters)
     fig, axes = plt.subplots(1, 1 + len(params), figsize=(4.6 * (1 + len(params)), 4.2), squeeze=False)
     ax = axes[0, 0]
@@ -63,9 +61,5 @@ def report(cols: list, data: list, spec, out) -> dict:
         ax.grid(alpha=0.3)
     fig.suptitle(f"{spec.study}: {spec.description} ({len(ran)} points; faults: "
                  + ", ".join(f"{v} {n}" for v, n in extra["faults"].items()) + ")", fontsize=9)
-    fig.tight_layout()
-    path = out / f"{spec.study}.png"
-    write_atomic(path, lambda f: fig.savefig(f, format="png", dpi=110))
-    plt.close(fig)
-    extra["plots"] = [path]
+    extra["plots"] = [save_figure(fig, out / f"{spec.study}.png")]
     return extra

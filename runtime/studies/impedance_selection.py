@@ -51,7 +51,7 @@ def figures(results, robot, summary) -> dict:
 def report(cols: list, data: list, spec, out) -> dict:
     """NAME.png: response time and overshoot over (m, b), simulated and ideal; the summary's `best`:
     the fastest point with an overshoot below 5 %."""
-    from rdm.build import write_atomic
+    from .table import pyplot, save_figure
     ix = {c: i for i, c in enumerate(cols)}
     pm, pb = spec.parameters[0], spec.parameters[1]
     done = [r for r in data if r[ix["status"]] == "done"]
@@ -61,9 +61,7 @@ def report(cols: list, data: list, spec, out) -> dict:
              "best": None if best is None else {pm: best[ix[pm]], pb: best[ix[pb]],
                                                 "response_time_s": best[ix["response_time_s"]],
                                                 "overshoot_pct": best[ix["overshoot_pct"]]}}
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
     for row, (col, label) in enumerate((("response_time_s", "5 % response time [s]"),
                                         ("overshoot_pct", "overshoot [%]"))):
@@ -92,9 +90,5 @@ def report(cols: list, data: list, spec, out) -> dict:
             ax.set_title(("AHIC (simulated)" if not prefix else "ideal impedance (6.3.2)") + f": {label}", fontsize=9)
             ax.grid(alpha=0.3, which="both")
     fig.suptitle(f"{spec.study}: {spec.description}", fontsize=9)
-    fig.tight_layout()
-    path = out / f"{spec.study}.png"
-    write_atomic(path, lambda f: fig.savefig(f, format="png", dpi=110))
-    plt.close(fig)
-    extra["plots"] = [path]
+    extra["plots"] = [save_figure(fig, out / f"{spec.study}.png")]
     return extra

@@ -116,7 +116,7 @@ def point(params: dict, seed) -> dict:
 def report(cols: list, data: list, spec, out) -> dict:
     """agreement (simulated = analytic, over the points done), agreement_exact_delay, and the
     figure NAME.png: the simulated points over (xi, omega_n) with the (6.3.9), Routh and exact curves."""
-    from rdm.build import write_atomic
+    from .table import pyplot, save_figure
     ix = {c: i for i, c in enumerate(cols)}
     done = [r for r in data if r[ix["status"]] == "done"]
     agree = [r[ix["stable_simulated"]] == r[ix["stable_analytic"]] for r in done]
@@ -128,9 +128,7 @@ def report(cols: list, data: list, spec, out) -> dict:
                                                            "routh": routh_bound(xi, T_s),
                                                            "exact_delay": exact_delay_bound(xi, T_s)}
                                             for xi in (0.5, 0.7, 1.0, 2.0)}}
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.2))
     for flag, colour, label in ((True, "tab:green", "simulated stable"), (False, "tab:red", "simulated unstable")):
         pts = [(r[ix["xi"]], r[ix["omega_n"]]) for r in done if r[ix["stable_simulated"]] is flag]
@@ -151,9 +149,5 @@ def report(cols: list, data: list, spec, out) -> dict:
                  f"Routh region {'-' if ag is None else f'{ag:.3f}'}", fontsize=9)
     ax.legend(fontsize=7, loc="upper right")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path = out / f"{spec.study}.png"
-    write_atomic(path, lambda f: fig.savefig(f, format="png", dpi=110))
-    plt.close(fig)
-    extra["plots"] = [path]
+    extra["plots"] = [save_figure(fig, out / f"{spec.study}.png")]
     return extra

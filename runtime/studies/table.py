@@ -117,9 +117,7 @@ def generic_plot(out: Path, name: str, parameters, cols: list, data: list, title
     xs = [r[1] for r in data]
     if not figs or not parameters or not all(isinstance(x, (int, float)) for x in xs):
         return None
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, axes = plt.subplots(len(figs), 1, figsize=(7, 2.4 * len(figs) + 0.6), squeeze=False)
     colour = [r[2] for r in data] if len(parameters) > 1 and all(isinstance(r[2], (int, float)) for r in data) else None
     for ax, f in zip(axes[:, 0], figs):
@@ -133,8 +131,20 @@ def generic_plot(out: Path, name: str, parameters, cols: list, data: list, title
             fig.colorbar(sc, ax=ax).set_label(parameters[1], fontsize=8)
     axes[-1, 0].set_xlabel(parameters[0])
     fig.suptitle(title, fontsize=9)
+    return save_figure(fig, out / f"{name}.png")
+
+
+def pyplot():
+    """matplotlib.pyplot on the Agg back-end (no display)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def save_figure(fig, path: Path) -> Path:
+    """`fig` laid out and written to the PNG `path` (whole or not at all), then closed."""
     fig.tight_layout()
-    path = out / f"{name}.png"
-    write_atomic(path, lambda fh: fig.savefig(fh, format="png", dpi=110))
-    plt.close(fig)
+    write_atomic(path, lambda f: fig.savefig(f, format="png", dpi=110))
+    pyplot().close(fig)
     return path
