@@ -269,3 +269,18 @@ def test_cli_runs_a_study_on_its_own_local_cluster(tmp_path, capsys):
     assert (tmp_path / "out" / "tiny.png").stat().st_size > 10_000
     assert main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--workers", "2", "--resume"]) == 0
     assert "6 of 6 points done" in capsys.readouterr().out
+
+
+def test_progress_a_line_a_second_off_a_terminal():
+    import io
+    from runtime.studies.engine import Progress
+    s = io.StringIO()
+    p = Progress(50, 10, s)                            # 10 points recorded before (a resumed study)
+    p.done = 10
+    for k in range(39):
+        p.update("done" if k % 4 else "error")
+    assert s.getvalue() == ""                          # within the first second: no line
+    p.last -= 1.0
+    p.update("done")                                   # a second later: one line
+    p.update("", force=True)                           # the end: always
+    assert s.getvalue().splitlines() == ["rdm: sweep: 50/50 points, done 40, failed 10, ETA 0 s"] * 2

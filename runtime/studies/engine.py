@@ -33,6 +33,7 @@ from . import table
 from .spec import Spec
 
 RETRIES = 3                 # reschedulings of a point whose worker died (then: status lost)
+BAR = 30                    # the progress bar's width on a terminal
 
 
 def jobs(spec: Spec) -> list:
@@ -92,7 +93,8 @@ class Progress:
         left = self.total - finished
         el = time.perf_counter() - self.started
         eta = f"{el / ran * left:.0f} s" if ran > 0 else "?"
-        return f"rdm: sweep: {finished}/{self.total} points, done {self.done}, failed {self.failed}, ETA {eta}"
+        bar = f"[{'#' * (BAR * finished // max(self.total, 1)):<{BAR}}] " if self.tty else ""
+        return f"rdm: sweep: {bar}{finished}/{self.total} points, done {self.done}, failed {self.failed}, ETA {eta}"
 
     def update(self, status: str, force: bool = False):
         if status == "done":

@@ -161,7 +161,10 @@ def scenario_document(job: Job):
             raise RdmInputError("variants", f"the scenario has no variant {missing[0]!r} "
                                             f"(it has: {', '.join(have)})", job.scenario)
         data["variants"] = {v: have[v] for v in job.variants}
-    target = job.robot if job.robot is not None else named if named is not None else "rediestro"
+    if job.robot is not None:
+        from rdm.loader import bundled_robots
+        named = job.robot if job.robot in bundled_robots() else Path(job.robot)
+    target = named if named is not None else "rediestro"
     return yamlsafe.Document(data, doc.lines, doc.source), target, measures, path.parent
 
 
