@@ -77,3 +77,25 @@ def test_simulated_points_each_side(xi):
     for w, sim, ana in cases:
         p = st.point({"omega_n": w, "xi": xi}, None)
         assert (p["stable_simulated"], p["stable_analytic"], p["stable_exact_delay"]) == (sim, ana, sim), (w, p)
+
+
+def test_sampled_loop_matrix_is_the_simulation():
+    """The digital loop's transition matrix, applied k times to the rest state, gives the simulation."""
+    w, xi, d = 40.0, 0.7, 2
+    x = st.simulate_sampled(w, xi, TS, 1.0, d)
+    A = st.sampled_matrix(w, xi, TS, d)
+    z = np.array([1.0, 0.0] * (d + 1))
+    for k in range(1, 150):
+        z = A @ z
+        assert z[0] == pytest.approx(x[k], abs=1e-12)
+
+
+@pytest.mark.parametrize("xi", [0.5, 1.0, 2.0])
+def test_sampled_loop_each_side(xi):
+    """Simulated digital loop (held output, measurements 2 T_s old) against its spectral radius; the
+    hold's extra T_s / 2 puts its bound below the exact delay's."""
+    b = st.sampled_bound(xi, TS, 2, 2 / TS)
+    assert b < st.exact_delay_bound(xi, TS)
+    for w, stable in ((0.5 * b, True), (0.97 * b, True), (1.03 * b, False), (1.5 * b, False)):
+        p = st.point({"omega_n": w, "xi": xi}, None)
+        assert p["stable_sampled"] == p["stable_sampled_analytic"] == stable, (w, p)
