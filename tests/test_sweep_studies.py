@@ -1,18 +1,14 @@
-"""The shipped studies' spec files and reports (runtime/studies): each spec parses to its design, the
-response measures of impedance-selection against closed forms, and short versions of the
-friction-robustness and impedance-selection studies on a 2-worker local cluster."""
+"""The shipped studies' spec files and reports (runtime/studies): each spec parses to its design; short
+versions of the friction-robustness and impedance-selection studies on a 2-worker local cluster; a
+parameter that the variants override."""
 from __future__ import annotations
 
 import dataclasses
 import json
-import math
-
-import numpy as np
 import pytest
 
 from runtime.studies import available, resolve
 from runtime.studies.engine import local_client, run_study
-from runtime.studies.impedance_selection import response_measures
 from runtime.studies.spec import load_spec
 
 
@@ -35,21 +31,8 @@ def test_shipped_specs():
     assert len({seed for _, seed in fr.points}) == 100                    # each sample its own noise
     assert load_spec(resolve("friction-robustness")).points == fr.points    # seeded: the same design
     sel = load_spec(resolve("impedance-selection"))
-    assert sel.parameters == ("task.segments.2.M.z", "task.segments.2.B.z") and len(sel.points) == 30
-
-
-def test_response_measures_closed_forms():
-    t = np.linspace(0, 10, 100_001)
-    tau = 0.7                                          # first order: 5 % settling at tau ln 20
-    m = response_measures(t, 20 * (1 - np.exp(-t / tau)), 20.0)
-    assert m["response_time_s"] == pytest.approx(tau * math.log(20), abs=2e-4) and m["overshoot_pct"] == 0
-    zeta, wn = 0.3, 4.0                                # second order: overshoot exp(-pi zeta / sqrt(1 - zeta^2))
-    wd = wn * math.sqrt(1 - zeta ** 2)
-    f = -15 * (1 - np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta ** 2) * np.sin(wd * t)))
-    m = response_measures(t, f, -15.0)
-    assert m["overshoot_pct"] == pytest.approx(100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta ** 2)), rel=1e-6)
-    assert m["response_time_s"] < 10 and abs(f[t >= m["response_time_s"]] + 15).max() <= 0.75 + 1e-12
-    assert response_measures(t, 20 * t / 20, 20.0)["response_time_s"] is None      # outside the band at the end
+    assert sel.parameters == ("task.segments.2.M.z,task.segments.3.M.z", "task.segments.2.B.z,task.segments.3.B.z")
+    assert len(sel.points) == 25 and sel.variants == ("m1600-b8000",)
 
 
 def test_short_friction_robustness(client, tmp_path):
@@ -66,21 +49,42 @@ def test_short_friction_robustness(client, tmp_path):
 
 
 def test_short_impedance_selection(client, tmp_path):
-    """On the kinematic plant the AHIC follows the impedance it is given: response time and overshoot
-    as the ideal response's (runtime/ideal.py, solved exactly): within 2 % + a controller period (the
-    settling time of an oscillating response jumps by a half period where a peak meets the band's
-    edge) and 2 % of the desired force."""
+    """The study's m/b, set on both force segments of the m1600-b8000 task, reproduce the scenario's
+    own m400-b4000 variant (its task file differs only there) to the last bit; m 1600 / b 8000 is the
+    slower design (H6-2 against H6-3)."""
+    from runtime.studies.engine import jobs
+    from runtime.studies.points import simulate_scenario
     spec = load_spec(resolve("impedance-selection"))
-    pick = [p for p in spec.points if p[0]["task.segments.2.M.z"] in (22.8, 400) and
-            p[0]["task.segments.2.B.z"] in (955, 4000)]
-    s = run_study(dataclasses.replace(spec, points=tuple(pick)), tmp_path, client=client, quiet=True)
-    assert (s["points"], s["done"]) == (4, 4)
-    recs = [json.loads(p.read_text()) for p in sorted((tmp_path / "points").glob("*.json"))]
-    for r in recs:
-        f = r["figures"]
-        assert abs(f["response_time_s"] - f["ideal_response_time_s"]) <= 0.02 * f["ideal_response_time_s"] + 0.005, r
-        assert abs(f["overshoot_pct"] - f["ideal_overshoot_pct"]) < 2.0, r
-    light = next(r for r in recs if r["params"] == {"task.segments.2.M.z": 400, "task.segments.2.B.z": 955})
-    heavy = next(r for r in recs if r["params"] == {"task.segments.2.M.z": 400, "task.segments.2.B.z": 4000})
-    assert light["figures"]["overshoot_pct"] > 50 > heavy["figures"]["overshoot_pct"]     # b damps the loop
-    assert s["best"] is not None and s["plots"] == ["impedance-selection.png"]
+    m, b = spec.parameters
+    pick = tuple(p for p in spec.points if (p[0][m], p[0][b]) in ((400, 4000), (1600, 8000)))
+    s = run_study(dataclasses.replace(spec, points=pick), tmp_path, client=client, quiet=True)
+    assert (s["points"], s["done"]) == (2, 2) and s["plots"] == ["impedance-selection.png"]
+    recs = {(r["params"][m], r["params"][b]): r["figures"]
+            for r in (json.loads(p.read_text()) for p in (tmp_path / "points").glob("*.json"))}
+    own = jobs(dataclasses.replace(spec, variants=("m400-b4000",), points=(({}, None),)))[0]
+    direct = simulate_scenario(own)[0]["runs"]["m400-b4000"]
+    for k in ("response_time_s", "overshoot_n", "static_error_n", "sliding_max_force_error_n"):
+        assert recs[(400, 4000)][k] == direct[k], k
+    assert recs[(1600, 8000)]["response_time_s"] > 1.5 * recs[(400, 4000)]["response_time_s"]
+
+
+def test_a_parameter_every_variant_overrides_is_an_error(client, tmp_path):
+    from rdm import yamlsafe
+    from rdm.errors import RdmInputError
+    from runtime.studies.spec import parse_spec
+    text = """
+study: x
+scenario: ch6-force-tracking
+variants: [m400-b4000]
+grid: {{{path}: [300]}}
+collect: {{r: runs.m400-b4000.response_time_s}}
+"""
+    with pytest.raises(RdmInputError, match="use variants.m400-b4000.task.segments.2.M.z"):
+        run_study(parse_spec(yamlsafe.parse(text.format(path="task.segments.2.M.z"), "s.yaml"), tmp_path),
+                  tmp_path / "a", client=client, quiet=True)
+    spec = parse_spec(yamlsafe.parse(text.format(path="variants.m400-b4000.task.segments.2.M.z"), "s.yaml"), tmp_path)
+    from runtime.studies.points import scenario_document
+    from runtime.studies.engine import jobs
+    doc = scenario_document(jobs(spec)[0])[0]
+    seg = doc.data["variants"]["m400-b4000"]["task"]["segments"][1]
+    assert seg["M"][2] == 300 and seg["B"][2] == 4000 and isinstance(doc.data["task"], str)

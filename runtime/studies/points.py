@@ -102,12 +102,22 @@ def _set_segment(data: dict, path: tuple, value, folder: Path):
 
 
 def apply(data: dict, name: str, value, folder: Path):
-    """Set the scenario document's value at the dotted path `name` (KeyError: why it has no such place)."""
+    """Set the scenario document's value at the dotted path `name`, or at each of its comma-separated
+    paths (KeyError: why it has no such place)."""
+    if "," in name:
+        for part in name.split(","):
+            apply(data, part.strip(), value, folder)
+        return
     path = tuple(int(p) if p.isdigit() else p for p in name.split("."))
     if path[:2] == ("task", "segments"):
         return _set_segment(data, path, value, folder)
     if path[0] == "variants" and (len(path) < 3 or path[1] not in (data.get("variants") or {})):
         raise KeyError(f"the scenario's variants are {', '.join(data.get('variants') or {'default': 0})}")
+    if path[0] == "variants" and path[2:4] == ("task", "segments"):      # one variant's task
+        over = data["variants"][path[1]] = data["variants"][path[1]] or {}
+        if "task" not in over:
+            over["task"] = copy.deepcopy(data.get("task"))
+        return _set_segment(over, path[2:], value, folder)
     obj = data
     for p, nxt in zip(path[:-1], path[1:]):
         if isinstance(obj, list):
@@ -139,6 +149,32 @@ def scenario_file(path: Path) -> yamlsafe.Document:
     return _DOCS[key]
 
 
+def _sets(over, path: tuple) -> bool:
+    """Whether a variant's overrides `over` set `path` (or a value on the way to it)."""
+    for p in path:
+        if not isinstance(over, dict) or p not in over:
+            return False
+        over = over[p]
+        if not isinstance(over, dict):
+            return True
+    return True
+
+
+def _check_shadowed(job: Job, data: dict):
+    """A file-level parameter that every variant the point runs overrides itself would change nothing:
+    a one-line error naming it and the variant-level path to use instead."""
+    variants = data.get("variants") or {}
+    chosen = [v for v in (job.variants or variants) if v in variants]
+    for name in {**job.fixed, **job.params}:
+        for part in name.split(","):
+            path = tuple(int(p) if p.isdigit() else p for p in part.strip().split("."))
+            if path[0] != "variants" and chosen and all(_sets(variants[v] or {}, path[:1] if path[0] == "task"
+                                                              else path) for v in chosen):
+                raise RdmInputError(name, f"every variant run ({', '.join(chosen)}) sets "
+                                          f"{'task' if path[0] == 'task' else part.strip()} itself: use "
+                                          f"variants.{chosen[0]}.{part.strip()}", job.scenario)
+
+
 def scenario_document(job: Job):
     """(document with the point's values set, the scenario's robot target, its measures, its folder)."""
     from ..scenarios import ch4, scenario_robot
@@ -154,6 +190,7 @@ def scenario_document(job: Job):
             raise RdmInputError(name, f"not a parameter of the scenario: {e.args[0]}", job.scenario) from None
     if job.seed is not None and "kind" not in data:
         data["seed"] = job.seed
+    _check_shadowed(job, data)
     if job.variants is not None:
         have = data.get("variants") or {"default": {}}
         missing = [v for v in job.variants if v not in have]

@@ -32,6 +32,10 @@ Parameters are dotted paths into the scenario's keys (runtime/config.py), resolv
 `variants.modified.controller.lambda` (one variant), `environment.surface.stiffness`, and a task
 segment's fields `task.segments.N.M.z` (N the segment's number as the task file numbers it, from 1;
 the field T, M, B, K, F with an axis x, y, z, rx, ry, rz, or position / orientation with x, y, z).
+Paths joined by commas take one value together (`task.segments.2.B.z,task.segments.3.B.z`). A path
+sets the file's value, which a variant that sets the same key (or its own `task:`) overrides: a
+parameter that every variant of the point overrides is an error naming `variants.V.PATH`, the path
+into one variant (`variants.V.task.segments.N...` edits that variant's task).
 A `point:` function's parameters are its own names. `collect` paths read the summary the same way;
 `runs.V.segments.N` is segment N's entry, which also has `force_error_n` (mean - desired force) and
 each run `max_abs_force_error_n` (over its force-controlled segments).
@@ -90,6 +94,13 @@ def path_of(text, fail) -> tuple:
     if not isinstance(text, str) or not text or any(not p for p in text.split(".")):
         fail(f"expected a dotted path such as controller.kp, got {text!r}")
     return tuple(int(p) if p.isdigit() else p for p in text.split("."))
+
+
+def parameter_paths(text, fail) -> list:
+    """A parameter's paths: 'a.b' or several tied to one value, 'a.b,c.d'."""
+    if not isinstance(text, str):
+        fail(f"expected a dotted path such as controller.kp, got {text!r}")
+    return [path_of(p.strip(), fail) for p in text.split(",")]
 
 
 def _values(f, key, raw) -> list:
@@ -219,7 +230,7 @@ def parse_spec(doc: yamlsafe.Document, base: Path) -> Spec:
     if not isinstance(fixed, dict):
         fail("set", "expected a mapping path -> value")
     for k in fixed:
-        path_of(k, lambda p, k=k: fail("set", k, p))
+        parameter_paths(k, lambda p, k=k: fail("set", k, p))
     grid, rnd = data.get("grid"), data.get("random")
     if (grid is None) == (rnd is None):
         fail("grid", "give exactly one of grid: (values per parameter) or random: (a Monte Carlo design)")
@@ -228,7 +239,7 @@ def parse_spec(doc: yamlsafe.Document, base: Path) -> Spec:
             fail("grid", "expected a mapping parameter path -> values")
         axes = []
         for k, raw in grid.items():
-            path_of(k, lambda p, k=k: fail("grid", k, p))
+            parameter_paths(k, lambda p, k=k: fail("grid", k, p))
             axes.append(_values(lambda key, p: fail("grid", key, p), k, raw))
         size = math.prod(len(a) for a in axes)
         if size > MAX_POINTS:
@@ -256,7 +267,7 @@ def parse_spec(doc: yamlsafe.Document, base: Path) -> Spec:
             fail("random", "parameters", "expected a mapping parameter path -> distribution")
         samplers = []
         for k, raw in params.items():
-            path_of(k, lambda p, k=k: fail("random", "parameters", k, p))
+            parameter_paths(k, lambda p, k=k: fail("random", "parameters", k, p))
             samplers.append(_sampler(lambda key, p: fail("random", "parameters", key, p), k, raw))
         names = tuple(params)
         points = []
