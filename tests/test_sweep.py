@@ -34,6 +34,11 @@ def probe(params: dict, seed) -> dict:
             "vec": [params["a"], params["b"]]}
 
 
+def run_count(results, robot, summary) -> dict:
+    """A figures function: the runs simulated, and the robot's joints."""
+    return {"runs": len(results), "dof": robot.dof}
+
+
 def spec_of(text: str, base: Path = HERE):
     return parse_spec(yamlsafe.parse(text, "spec.yaml"), base)
 
@@ -155,6 +160,7 @@ grid:
 collect:
   error: runs.default.segments.1.max_position_error_m
   fault: runs.default.fault
+figures: test_sweep:run_count
 """
 
 
@@ -166,6 +172,7 @@ def test_scenario_study_with_a_fault(client, tmp_path):
     assert all("t = 0.6" in r["message"] for r in recs[2:])
     assert all(r["robot_loads"] == 1 for r in recs)                  # the robot loaded once per worker
     assert recs[0]["figures"]["error"] != recs[1]["figures"]["error"]    # M_z reached the loop
+    assert all(r["figures"]["runs"] == 1 and r["figures"]["dof"] == 7 for r in recs)   # the figures function
 
 
 @pytest.mark.parametrize("text, field", [
@@ -178,6 +185,7 @@ def test_scenario_study_with_a_fault(client, tmp_path):
     ("study: x\npoint: test_sweep:probe\ngrid: {a: {start: 0, stop: 1, num: 1}}", "grid.a"),
     ("study: x\npoint: test_sweep:probe\ngrid: {a..b: [1]}", "grid.a..b"),
     ("study: x\npoint: nope\ngrid: {a: [1]}", "point"),
+    ("study: x\nscenario: table5-3\ngrid: {a: [1]}\nfigures: impedance-stability", "figures"),
     ("study: x\npoint: test_sweep:probe\ngrid: {a: [1]}\nwhat: 1", "what"),
 ])
 def test_spec_errors_name_the_field(text, field):

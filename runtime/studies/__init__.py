@@ -8,8 +8,8 @@ per shipped study, each with its spec file here (NAME.yaml):
   T_s = 5 ms, simulated, against the complete Routh region of (6.3.8) (Fig. 6.2, THESIS-SPEC D.1);
 - friction-robustness: Monte Carlo over the friction-model error and the sensor noise on the
   Table 5-3 task, modified against original AHIC (the force-error distribution);
-- impedance-selection: the force-controlled approach of Sec. 6.3 over m/b choices (response time,
-  overshoot).
+- impedance-selection: the Chapter 6 test case (ch6-force-tracking, Fig. 6.4) over the force axis'
+  m/b choices (response time, overshoot, sliding error).
 """
 from __future__ import annotations
 

@@ -47,7 +47,8 @@ class Job:
 
 
 def hook(kind: str, name: str):
-    """The function `kind` (point, figures, report) of a shipped study, or `package.module:function`."""
+    """The function `kind` (point, figures, report) of a shipped study (the spec checked it has one),
+    or `package.module:function`."""
     if name in HOOKS:
         return getattr(importlib.import_module(HOOKS[name]), kind)
     module, func = name.split(":", 1)

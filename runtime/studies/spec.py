@@ -24,8 +24,8 @@ each point reports. Every key is checked; a bad spec is one line naming its line
     seed: 1                               # grid designs: the scenario's seed: of every point (default its own)
     collect:                              # column -> a figure of the point's summary.json
       f2_modified: runs.modified.segments.2.mean_force_n
-    figures: impedance-selection          # optional: a function adding figures from the runs
-    report: friction-robustness           # optional: the study's plots and summary fields
+    figures: mypackage.measures:figures   # optional: f(results, robot, summary) -> more figures
+    report: friction-robustness           # optional: f(columns, rows, spec, out) -> summary fields, plots
 
 Parameters are dotted paths into the scenario's keys (runtime/config.py), resolved against the file:
 `controller.kp`, `sensor.noise_n`, `plant.payload.mass_kg`, `initial.q_deg.3` (list items from 0),
@@ -294,9 +294,12 @@ def parse_spec(doc: yamlsafe.Document, base: Path) -> Spec:
 
 
 def _hook_name(data, key, fail) -> str:
+    """A point / figures / report function: a shipped study that has one, or package.module:function."""
+    import importlib
     from . import HOOKS
     v = data[key]
-    if not isinstance(v, str) or not (v in HOOKS or (":" in v and all(v.split(":", 1)))):
-        fail(key, f"expected a shipped study's name ({', '.join(sorted(HOOKS))}) or package.module:function, "
-                  f"got {v!r}")
+    have = sorted(n for n, m in HOOKS.items() if hasattr(importlib.import_module(m), key))
+    if not isinstance(v, str) or not (v in have or (":" in v and all(v.split(":", 1)))):
+        fail(key, f"expected a shipped study with a {key} function ({', '.join(have) or 'none'}) or "
+                  f"package.module:function, got {v!r}")
     return v
