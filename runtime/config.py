@@ -18,6 +18,16 @@ a bad file gets a one-line `RdmInputError` naming the line and the field.
                                        # plane, their moments about the tool point summed (a rigid
                                        # plate's corners, H6-5)
       external_force: {start_s, end_s, force: [fx, fy, fz]}   # on the tool, axes of {C}
+      peg_in_hole:                     # H6-7 (Strawman II): the peg on the tool in a block of holes
+        block: {origin: [3] ({C}, on its top surface), rpy_deg: [3] (its axes {H} from {C}'s; z_H up,
+                out of the top), stiffness: N/m (per contact), damping: N s/m (0), friction: mu (0),
+                v_reg: m/s (0.001)}
+        bore_radius: m, depth: m       # every hole's bore under its 45 deg chamfer
+        holes: [{name, center: [x, y] (block axes, m), chamfer_radius: m (> bore_radius)}, ...]
+        peg: {radius, tip_radius, cone_length, length, flange_radius}   # m; along the tool x axis from
+                                       # its tip at the tool point: a cone head from tip_radius to
+                                       # radius over cone_length, the shank to length, the flange there
+                                       # (rt.c's peg_wrench: one contact per ring, the flange's rim)
       contact2:                        # a second contact point (S4-5, 4.3.5b/4.3.6b/4.3.9), base axes
         body: 1..n                     # the link frame the point is fixed in
         point: [3]                     # the point in that link's axes [m]
@@ -169,6 +179,21 @@ class Contact2:
 
 
 @dataclass
+class PegInHole:
+    """environment.peg_in_hole (lengths m, {C} axes for the block's pose)."""
+    origin: np.ndarray        # the block's top-surface origin in {C}
+    R: np.ndarray             # {H} axes in {C}
+    stiffness: float
+    damping: float
+    friction: float
+    v_reg: float
+    bore_radius: float
+    depth: float
+    holes: list               # [{name, center: (x, y), chamfer_radius}]
+    peg: dict                 # radius, tip_radius, cone_length, length, flange_radius
+
+
+@dataclass
 class RunConfig:
     name: str                 # variant
     task: task_mod.Task
@@ -189,6 +214,7 @@ class RunConfig:
     obstacles: tuple = ()     # runtime.obstacles.Obstacle
     avoidance: object = None  # runtime.avoidance.Settings, or None: no collision model in the loop
     contact2: Contact2 | None = None
+    peg_in_hole: PegInHole | None = None
 
 
 @dataclass
@@ -282,7 +308,7 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
     cframe = {"origin": origin, "offset": np.array(cf.vector("offset", 3, [0, 0, 0])),
               "R": rpy(*(np.array(cf.vector("rpy_deg", 3, [0, 0, 0])) * DEG))}
     # environment
-    env = top.sub("environment", {"surface", "external_force", "contact2"})
+    env = top.sub("environment", {"surface", "external_force", "contact2", "peg_in_hole"})
     surface, sframe = None, "C"
     if env.has("surface"):
         sf = env.sub("surface", {"frame", "point", "normal", "stiffness", "damping", "friction", "v_reg", "points"},
@@ -303,6 +329,7 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
             ef.fail("end_s", f"must be after start_s ({start:g}), got {end:g}")
         external = ExternalForce(start, end, np.array(ef.vector("force", 3)))
     contact2 = _contact2(env, dof) if env.has("contact2") else None
+    peg_in_hole = _peg_in_hole(env) if env.has("peg_in_hole") else None
     # plant
     pl = top.sub("plant", {"model", "rate_hz", "friction", "actuators", "encoders", "v_eps", "stribeck_velocity",
                            "payload"})
@@ -362,7 +389,7 @@ def _parse_run(doc: yamlsafe.Document, vname: str, dof: int, base_dir: Path) -> 
     obstacles = obstacle_list(doc, top)
     return RunConfig(vname, task, duration, q0, qd0, cframe, surface, sframe, external, plant, sensor, ctrl,
                      ideal, seed, doc.source, obstacles=obstacles, avoidance=_avoidance(doc, top, dof, obstacles),
-                     contact2=contact2)
+                     contact2=contact2, peg_in_hole=peg_in_hole)
 
 
 CONTROLLER_KEYS = {"mode", "rate_hz", "jitter_s", "kp", "kv", "lambda", "wp", "wo", "wv", "friction_compensation",
@@ -457,6 +484,42 @@ def _contact2(env: Fields, dof: int) -> Contact2:
                 "force": tf.number("force_n", 0.0 if select else None),
                 "select": select, "weight": tf.number("weight", 1000.0, positive=True)}
     return Contact2(body, np.array(c2.vector("point", 3)), surface, task)
+
+
+def _peg_in_hole(env: Fields) -> PegInHole:
+    ph = env.sub("peg_in_hole", {"block", "bore_radius", "depth", "holes", "peg"},
+                 ("block", "bore_radius", "depth", "holes", "peg"))
+    bl = ph.sub("block", {"origin", "rpy_deg", "stiffness", "damping", "friction", "v_reg"}, ("origin", "stiffness"))
+    pg = ph.sub("peg", {"radius", "tip_radius", "cone_length", "length", "flange_radius"},
+                ("radius", "tip_radius", "cone_length", "length", "flange_radius"))
+    rb, depth = ph.number("bore_radius", positive=True), ph.number("depth", positive=True)
+    peg = {k: pg.number(k, positive=k != "cone_length", minimum=0.0)
+           for k in ("radius", "tip_radius", "cone_length", "length", "flange_radius")}
+    if not peg["tip_radius"] <= peg["radius"] <= rb:
+        pg.fail("radius", f"expected tip_radius <= radius <= bore_radius ({rb:g}), got {peg['radius']:g}")
+    if not peg["cone_length"] < peg["length"]:
+        pg.fail("cone_length", f"must be shorter than the peg ({peg['length']:g}), got {peg['cone_length']:g}")
+    raw = ph.obj["holes"]
+    most = LIMITS["RT_MAX_HOLES"]
+    if not isinstance(raw, list) or not 1 <= len(raw) <= most:
+        ph.fail("holes", f"expected a list of 1 to {most} holes {{name, center, chamfer_radius}}")
+    holes = []
+    for i in range(len(raw)):
+        hf = Fields(env.doc, ph.path + ("holes", i), {"name", "center", "chamfer_radius"}, ("name", "center", "chamfer_radius"))
+        h = {"name": hf.string("name"), "center": hf.vector("center", 2),
+             "chamfer_radius": hf.number("chamfer_radius", positive=True)}
+        if h["chamfer_radius"] <= rb:
+            hf.fail("chamfer_radius", f"must exceed bore_radius ({rb:g}), got {h['chamfer_radius']:g}")
+        if h["chamfer_radius"] >= peg["flange_radius"]:
+            hf.fail("chamfer_radius", f"must be below the peg's flange_radius ({peg['flange_radius']:g}): the flange "
+                                      f"seats on the top surface, got {h['chamfer_radius']:g}")
+        if h["name"] in (o["name"] for o in holes):
+            hf.fail("name", f"duplicate hole name {h['name']!r}")
+        holes.append(h)
+    return PegInHole(np.array(bl.vector("origin", 3)), rpy(*(np.array(bl.vector("rpy_deg", 3, [0, 0, 0])) * DEG)),
+                     bl.number("stiffness", positive=True), bl.number("damping", 0.0, minimum=0.0),
+                     bl.number("friction", 0.0, minimum=0.0), bl.number("v_reg", 0.001, positive=True), rb, depth,
+                     holes, peg)
 
 
 def _payload(pl: Fields) -> dict:

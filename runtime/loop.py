@@ -286,6 +286,8 @@ class Simulation:
             if sf.points is not None:
                 s.cp_n = len(sf.points)
                 s.cp[0:s.cp_n * 3] = list(np.ravel(sf.points))
+        if cfg.peg_in_hole is not None:
+            self._peg_in_hole(s)
         s.x_t0, s.x_t1 = (cfg.external.start, cfg.external.end) if cfg.external else (math.inf, math.inf)
         s.x_f = list(C.to_base(cfg.external.force_c)) if cfg.external else [0.0] * 3
         set_sensor(s, model, sen, cfg.seed)
@@ -337,6 +339,19 @@ class Simulation:
             p, *_ = self.avoidance.point_kinematics(self.cfg.q0, np.zeros(self.n), c2.body, c2.point)
             s.c2_task, s.c2_sel, s.c2_m, s.c2_b, s.c2_kz = 1, float(tk["select"]), tk["m"], tk["b"], tk["k"]
             s.c2_fd, s.c2_w, s.c2_zd = tk["force"], tk["weight"], float(sf.normal @ (p - sf.point))
+
+    def _peg_in_hole(self, s):
+        """The peg-in-hole fields of `s` (environment.peg_in_hole; the block's pose from {C} to base)."""
+        ph, C = self.cfg.peg_in_hole, self.C
+        s.ph, s.ph_nh = 1, len(ph.holes)
+        s.ph_R, s.ph_o = list((C.R @ ph.R).ravel()), list(C.point_to_base(ph.origin))
+        s.ph_xy[0:2 * len(ph.holes)] = [float(c) for h in ph.holes for c in h["center"]]
+        s.ph_rc[0:len(ph.holes)] = [h["chamfer_radius"] for h in ph.holes]
+        s.ph_rh, s.ph_depth = ph.bore_radius, ph.depth
+        pg = ph.peg
+        s.ph_tip, s.ph_rp, s.ph_cone, s.ph_len, s.ph_rf = (pg["tip_radius"], pg["radius"], pg["cone_length"],
+                                                           pg["length"], pg["flange_radius"])
+        s.ph_k, s.ph_c, s.ph_mu, s.ph_vreg = ph.stiffness, ph.damping, ph.friction, ph.v_reg
 
     def ptr(self, a):
         return double_ptr(self.core.ffi, a)

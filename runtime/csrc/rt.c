@@ -746,11 +746,182 @@ int rt_ctrl_step(rt_sim *s, double t, double dt, const double *qm, const double 
 
 /* ------------------------------------------------------------------ plant */
 
+/* One penalty contact: a point at r from the tool point (base axes), depth d > 0 into a body whose
+ * outward unit normal there is n, velocity v: the body pushes back k d - c (v . n) along n (never
+ * pulling) and Coulomb friction mu f_n against the sliding velocity (regularised by v_reg); the
+ * wrench the robot exerts (the opposite) about the tool point is added to Fb. */
+static void point_contact(double d, const double *n, const double *r, const double *v, double k, double c,
+                          double mu, double v_reg, double *Fb)
+{
+    double vn = v[0] * n[0] + v[1] * n[1] + v[2] * n[2], fn = k * d - c * vn, vt[3], vt2 = 0.0, g, f[3];
+    int i;
+    if (!(fn > 0.0)) return;
+    for (i = 0; i < 3; i++) {
+        vt[i] = v[i] - vn * n[i];
+        vt2 += vt[i] * vt[i];
+    }
+    g = mu * fn / sqrt(vt2 + v_reg * v_reg);
+    for (i = 0; i < 3; i++) {
+        f[i] = -(fn * n[i] - g * vt[i]);
+        Fb[i] += f[i];
+    }
+    Fb[3] += r[1] * f[2] - r[2] * f[1];                               /* r x f */
+    Fb[4] += r[2] * f[0] - r[0] * f[2];
+    Fb[5] += r[0] * f[1] - r[1] * f[0];
+}
+
+/* The closest point to (r, z) on the segment a-b of the hole's profile (radius, height); returns the
+ * squared distance. */
+static double profile_closest(double r, double z, const double *a, const double *b, double *c)
+{
+    double ex = b[0] - a[0], ez = b[1] - a[1], u = ((r - a[0]) * ex + (z - a[1]) * ez) / (ex * ex + ez * ez);
+    if (u < 0.0) u = 0.0;
+    if (u > 1.0) u = 1.0;
+    c[0] = a[0] + u * ex;
+    c[1] = a[1] + u * ez;
+    return (r - c[0]) * (r - c[0]) + (z - c[1]) * (z - c[1]);
+}
+
+/* Depth of the point qh ({H} axes) in the hole block's material near hole j (0 outside it) and the
+ * outward normal nh there: the material is z < 0 outside the hole's void, a 45 deg chamfer from radius
+ * rc at the top to ph_rh at depth rc - ph_rh, the bore to ph_depth; the exit is the nearest point of the
+ * profile (the top surface beyond rc, the chamfer, the bore, the hole's bottom). */
+static double hole_depth(const rt_sim *s, int j, const double *qh, double *nh)
+{
+    double dx = qh[0] - s->ph_xy[2 * j], dy = qh[1] - s->ph_xy[2 * j + 1], r = sqrt(dx * dx + dy * dy), z = qh[2];
+    double rc = s->ph_rc[j], rh = s->ph_rh, w = rc - rh, ux = 1.0, uy = 0.0, void_r, best = HUGE_VAL, c[2], nr = 0.0, nz = 1.0;
+    const double P[5][2] = {{rc + 1.0, 0.0}, {rc, 0.0}, {rh, -w}, {rh, -s->ph_depth}, {0.0, -s->ph_depth}};
+    int k;
+    if (!(z < 0.0)) return 0.0;
+    void_r = z >= -w ? rh + (z + w) : (z >= -s->ph_depth ? rh : -1.0);
+    if (r < void_r) return 0.0;
+    if (r > 0.0) {
+        ux = dx / r;
+        uy = dy / r;
+    }
+    for (k = 0; k < 4; k++) {
+        double d2 = profile_closest(r, z, P[k], P[k + 1], c);
+        if (d2 < best) {
+            double d = sqrt(d2);
+            best = d2;
+            if (d > 0.0) {
+                nr = (c[0] - r) / d;
+                nz = (c[1] - z) / d;
+            } else {                                  /* on the face: its normal, into the void */
+                double ex = P[k + 1][0] - P[k][0], ez = P[k + 1][1] - P[k][1], e = sqrt(ex * ex + ez * ez);
+                nr = ez / e;
+                nz = -ex / e;
+            }
+        }
+    }
+    nh[0] = nr * ux;
+    nh[1] = nr * uy;
+    nh[2] = nz;
+    return sqrt(best);
+}
+
+/* The nearest hole to the point qh ({H} axes) in the block's plane. */
+static int nearest_hole(const rt_sim *s, const double *qh)
+{
+    int j, best = 0;
+    double dmin = HUGE_VAL;
+    for (j = 0; j < s->ph_nh; j++) {
+        double dx = qh[0] - s->ph_xy[2 * j], dy = qh[1] - s->ph_xy[2 * j + 1];
+        if (dx * dx + dy * dy < dmin) {
+            dmin = dx * dx + dy * dy;
+            best = j;
+        }
+    }
+    return best;
+}
+
+/* The depth (and base-axes normal n) of the point at r from the tool point p in the block, 0 outside. */
+static double block_depth(const rt_sim *s, const double *p, const double *r, double *n)
+{
+    double q[3], qh[3], nh[3], d;
+    int i;
+    for (i = 0; i < 3; i++) q[i] = p[i] + r[i] - s->ph_o[i];
+    mtv3(s->ph_R, q, qh);
+    d = hole_depth(s, nearest_hole(s, qh), qh, nh);
+    mv3(s->ph_R, nh, n);
+    return d;
+}
+
+/* The peg's contacts with the block: at each station along the peg (the tip, the cone's middle and end,
+ * then every PEG_STEP_M of the shank to the flange) one contact, the deeper of the ring's point
+ * farthest from the nearest hole's axis and its lowest point (along -z_H); the flange's rim at
+ * PEG_RIM points. R: the tool's orientation (peg axis = tool x, the body at -x from the tip p). */
+enum { PEG_RIM = 8 };
+#define PEG_STEP_M 0.005
+
+static void peg_wrench(const rt_sim *s, const double *p, const double *R, const double *v, const double *w,
+                       double *Fb)
+{
+    const double ax[3] = {R[0], R[3], R[6]}, ey[3] = {R[1], R[4], R[7]}, ez[3] = {R[2], R[5], R[8]};
+    double zH[3] = {s->ph_R[2], s->ph_R[5], s->ph_R[8]};
+    int nsh = (int)ceil((s->ph_len - s->ph_cone) / PEG_STEP_M - 1e-9), nst = 3 + (nsh > 0 ? nsh : 0), k, i;
+    for (k = 0; k < nst + PEG_RIM; k++) {
+        double sk, rho, c[3], cand[2][3], n[3], nbest[3], r[3], d, dbest = 0.0, vk[3];
+        int m, best = -1;
+        if (k < nst) {
+            if (k < 3) {
+                sk = 0.5 * k * s->ph_cone;
+                rho = s->ph_tip + 0.5 * k * (s->ph_rp - s->ph_tip);
+            } else {
+                sk = s->ph_cone + (k - 2) * (s->ph_len - s->ph_cone) / nsh;
+                rho = s->ph_rp;
+            }
+            for (i = 0; i < 3; i++) c[i] = -sk * ax[i];
+            {   /* the ring's extreme points: toward the nearest hole's wall, and down */
+                double q[3], qh[3], u[3], dirs[2][3];
+                int j;
+                for (i = 0; i < 3; i++) q[i] = p[i] + c[i] - s->ph_o[i];
+                mtv3(s->ph_R, q, qh);
+                j = nearest_hole(s, qh);
+                u[0] = qh[0] - s->ph_xy[2 * j];
+                u[1] = qh[1] - s->ph_xy[2 * j + 1];
+                u[2] = 0.0;
+                if (u[0] * u[0] + u[1] * u[1] == 0.0) u[0] = 1.0;
+                mv3(s->ph_R, u, dirs[0]);
+                for (i = 0; i < 3; i++) dirs[1][i] = -zH[i];
+                for (m = 0; m < 2; m++) {
+                    double a = dirs[m][0] * ax[0] + dirs[m][1] * ax[1] + dirs[m][2] * ax[2], nn = 0.0;
+                    for (i = 0; i < 3; i++) {          /* the direction's part in the ring's plane */
+                        cand[m][i] = dirs[m][i] - a * ax[i];
+                        nn += cand[m][i] * cand[m][i];
+                    }
+                    nn = nn > 0.0 ? rho / sqrt(nn) : 0.0;
+                    for (i = 0; i < 3; i++) cand[m][i] = c[i] + nn * cand[m][i];
+                }
+            }
+        } else {                                       /* the flange's rim */
+            double th = 2.0 * RT_PI * (k - nst) / PEG_RIM;
+            for (i = 0; i < 3; i++) cand[0][i] = -s->ph_len * ax[i] + s->ph_rf * (cos(th) * ey[i] + sin(th) * ez[i]);
+            memcpy(cand[1], cand[0], sizeof cand[0]);
+        }
+        for (m = 0; m < 2; m++) {
+            d = block_depth(s, p, cand[m], n);
+            if (d > dbest) {
+                dbest = d;
+                best = m;
+                memcpy(nbest, n, sizeof n);
+            }
+        }
+        if (best < 0) continue;
+        memcpy(r, cand[best], sizeof r);
+        vk[0] = v[0] + w[1] * r[2] - w[2] * r[1];                     /* v + w x r */
+        vk[1] = v[1] + w[2] * r[0] - w[0] * r[2];
+        vk[2] = v[2] + w[0] * r[1] - w[1] * r[0];
+        point_contact(dbest, nbest, r, vk, s->ph_k, s->ph_c, s->ph_mu, s->ph_vreg, Fb);
+    }
+}
+
 /* Environment wrench exerted by the robot ON the environment about the tool point, base axes: the
  * plane spring/damper (no adhesion) with regularised Coulomb friction at each of the tool's contact
  * points (cp_n points cp[3 i..3 i+2] in tool axes; the tool point itself when cp_n is 0), summed with
- * their moments about the tool point (H6-5's rigid plate: its corners), plus a prescribed force on the
- * tool. p, R, v, w: tool position, orientation, linear and angular velocity. */
+ * their moments about the tool point (H6-5's rigid plate: its corners); the peg in the hole block
+ * (peg_wrench); a prescribed force on the tool. p, R, v, w: tool position, orientation, linear and
+ * angular velocity. */
 void rt_contact_wrench(const rt_sim *s, double t, const double *p, const double *R, const double *v,
                        const double *w, double *Fb)
 {
@@ -758,32 +929,15 @@ void rt_contact_wrench(const rt_sim *s, double t, const double *p, const double 
     for (i = 0; i < 6; i++) Fb[i] = 0.0;
     if (s->surface)
         for (k = 0; k < np; k++) {
-            double r[3] = {0.0, 0.0, 0.0}, pk[3], vk[3], d = 0.0, vn = 0.0, fn, vt[3], vt2 = 0.0, mu, f[3];
+            double r[3] = {0.0, 0.0, 0.0}, vk[3], d = 0.0;
             if (s->cp_n > 0) mv3(R, s->cp + 3 * k, r);
-            pk[0] = p[0] + r[0]; pk[1] = p[1] + r[1]; pk[2] = p[2] + r[2];
-            vk[0] = v[0] + w[1] * r[2] - w[2] * r[1];                     /* v + w x r */
+            vk[0] = v[0] + w[1] * r[2] - w[2] * r[1];                 /* v + w x r */
             vk[1] = v[1] + w[2] * r[0] - w[0] * r[2];
             vk[2] = v[2] + w[0] * r[1] - w[1] * r[0];
-            for (i = 0; i < 3; i++) {
-                d += (pk[i] - s->s_pt[i]) * s->s_n[i];
-                vn += vk[i] * s->s_n[i];
-            }
-            if (!(d < 0.0)) continue;
-            fn = -s->s_k * d - s->s_c * vn;
-            if (fn < 0.0) fn = 0.0;
-            for (i = 0; i < 3; i++) {
-                vt[i] = vk[i] - vn * s->s_n[i];
-                vt2 += vt[i] * vt[i];
-            }
-            mu = s->s_mu * fn / sqrt(vt2 + s->s_vreg * s->s_vreg);
-            for (i = 0; i < 3; i++) {
-                f[i] = -(fn * s->s_n[i] - mu * vt[i]);
-                Fb[i] += f[i];
-            }
-            Fb[3] += r[1] * f[2] - r[2] * f[1];                           /* r x f */
-            Fb[4] += r[2] * f[0] - r[0] * f[2];
-            Fb[5] += r[0] * f[1] - r[1] * f[0];
+            for (i = 0; i < 3; i++) d -= (p[i] + r[i] - s->s_pt[i]) * s->s_n[i];
+            if (d > 0.0) point_contact(d, s->s_n, r, vk, s->s_k, s->s_c, s->s_mu, s->s_vreg, Fb);
         }
+    if (s->ph) peg_wrench(s, p, R, v, w, Fb);
     if (t >= s->x_t0 && t < s->x_t1)
         for (i = 0; i < 3; i++) Fb[i] -= s->x_f[i];
 }

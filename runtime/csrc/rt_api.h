@@ -8,9 +8,9 @@
 #ifndef RT_API_H
 #define RT_API_H
 
-/* Most RK4 steps the plant takes between two controller instants, most contact points of the tool
- * (runtime.config reads them). */
-enum rt_limits { RT_MAX_SUBSTEPS = 100000, RT_MAX_CONTACT_POINTS = 8 };
+/* Most RK4 steps the plant takes between two controller instants, most contact points of the tool,
+ * most holes of the peg-in-hole block (runtime.config reads them). */
+enum rt_limits { RT_MAX_SUBSTEPS = 100000, RT_MAX_CONTACT_POINTS = 8, RT_MAX_HOLES = 4 };
 
 /* One row of the segment table (a fifth-order TG segment, A.2.2.1): times, subtask flags, the
  * segment's impedance [position(3), orientation(3)] and the coefficients c0..c5 of the six
@@ -155,6 +155,15 @@ typedef struct rt_sim {
     int surface, cp_n;
     double s_pt[3], s_n[3], s_k, s_c, s_mu, s_vreg, cp[3 * RT_MAX_CONTACT_POINTS];
     double x_t0, x_t1, x_f[3];
+    /* peg in hole (H6-7, Strawman II): a block {H} (rotation ph_R, origin ph_o on its top surface, base)
+     * with ph_nh holes along z_H at ph_xy[2 j] (H axes), each a bore of radius ph_rh and depth ph_depth
+     * under a 45 deg chamfer of outer radius ph_rc[j]; the peg along the tool x axis from its tip at the
+     * tool point: a cone head from radius ph_tip to ph_rp over ph_cone, the shank to ph_len, a flange of
+     * radius ph_rf there; penalty contact (ph_k N/m per contact, ph_c, Coulomb ph_mu regularised by
+     * ph_vreg) at the peg's rings and the flange's rim (rt_contact_wrench) */
+    int ph, ph_nh;
+    double ph_R[9], ph_o[3], ph_xy[2 * RT_MAX_HOLES], ph_rc[RT_MAX_HOLES], ph_rh, ph_depth;
+    double ph_tip, ph_rp, ph_cone, ph_len, ph_rf, ph_k, ph_c, ph_mu, ph_vreg;
     /* second contact (S4-5, 4.3.5b-4.3.9): the point c2_p (axes of link c2_body, 1..n; its kinematics by
      * ca_point_kinematics of `ca`, required then) on the plane (c2_pt, unit normal c2_n out of it,
      * stiffness c2_k, damping c2_c; no friction); F2 its force robot -> surface (base axes) at the last

@@ -97,7 +97,10 @@ def summarise(scenario, results, robot=None, measures=()) -> dict:
             entry.update(fields)
             extras["measures"][res.name] = series
         runs[res.name] = entry
-    return _finite({"scenario": scenario.name, "description": scenario.description, "runs": runs}), extras
+    summary = {"scenario": scenario.name, "description": scenario.description, "runs": runs}
+    if results and "holes" in runs[results[0].name]:      # strawman2 (issue 12): the first variant's holes
+        summary["holes"] = runs[results[0].name]["holes"]
+    return _finite(summary), extras
 
 
 def _finite(x):

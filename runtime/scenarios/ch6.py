@@ -19,6 +19,8 @@ measures plot; a scenario lists them under `measure:` beside the Chapter 4 ones 
 - strawman1 (H6-6, Figs 6.14-6.16): the normal force's mean and spread over STRAWMAN1_WINDOW_S (the
   thesis' 15-80 s), the static error over the last STATIC_S of segment 2 (no x-y motion), and per
   sliding segment the largest |x - x^d|, |y - y^d| and the mean friction |F_x|, |F_y| while sliding.
+- holes (H6-7, Figs 6.20, 6.21): per insertion, summary.json's `holes: [{name, success,
+  seating_force_n, lateral_correction_m, peak_force_n, peak_torque_nm, ...}]` (`holes` below).
 """
 from __future__ import annotations
 
@@ -30,7 +32,7 @@ from rdm.errors import RdmInputError
 
 from ..layout import SEG
 
-MEASURES = ("step", "force_response", "plate", "strawman1")
+MEASURES = ("step", "force_response", "plate", "strawman1", "holes")
 STEP_TIMES_S = (0.5, 1.0, 1.24, 1.86, 3.0)     # D.2: 69.5, 23.2, 13, 2.6, 0.1 mm of 130 mm
 RESPONSE_BAND = 0.02      # the response time's band, fraction of |F^d| (Q-44: the thesis gives none)
 CONTACT_FRACTION = 0.01   # first contact: the force reaches 1 % of |F^d| in its direction
@@ -240,3 +242,58 @@ def strawman1(robot, res) -> tuple[dict, dict]:
 def measure_one(name, robot, res) -> tuple[dict, dict]:
     """(summary fields, series) of one Chapter 6 measure."""
     return globals()[name](robot, res)
+
+
+SEATED_M = 1e-3           # m: the peg is seated when its flange is within 1 mm of the block's top
+
+
+def _insertions(res):
+    """(insertion segment, removal segment or None) pairs: a segment with every axis force/torque-
+    controlled and F_z < 0 (pressing into the block), the next one with F_z > 0 (Table 6-5, 3/4, 7/8)."""
+    segs = res.config.task.segments
+    out = []
+    for k, seg in enumerate(segs):
+        if len(seg.force_axes) == 6 and seg.F[2] < 0:
+            nxt = k + 1 if k + 1 < len(segs) and 2 in segs[k + 1].force_axes and segs[k + 1].F[2] > 0 else None
+            out.append((k, nxt))
+    return out
+
+
+def holes(robot, res) -> tuple[dict, dict]:
+    """H6-7 (Figs 6.20, 6.21): per insertion (the hole nearest the peg's tip at its end) success (the flange
+    seated within SEATED_M of the block's top at the insertion's end and the tip out of the block at the
+    removal's end), the seating force (F_z over the insertion's last STATIC_S), the lateral correction
+    (the tip's seated position minus where the task sent it, block axes), the peak force and moment during
+    the insertion, when it seated, the moment and lateral force left over its last STATIC_S."""
+    t, L, cfg = res.t, res.log, res.config
+    ph = cfg.peg_in_hole
+    if ph is None:
+        raise RdmInputError("measure", "holes needs environment.peg_in_hole", cfg.source)
+    tip = (L["P"] - ph.origin) @ ph.R                  # the tip (the tool point) in block axes
+    centres = np.array([h["center"] for h in ph.holes], float)
+    out = []
+    for k, kr in _insertions(res):
+        m = _mask(res, k)
+        if not m.any():                   # after the end of a run that stopped early
+            continue
+        i1 = np.nonzero(m)[0][-1]
+        j = int(np.argmin(np.linalg.norm(centres - tip[i1, :2], axis=1)))
+        seated = tip[:, 2] <= -(ph.peg["length"] - SEATED_M)
+        sm = m & seated
+        sent = (res.plan.start[k][0] - ph.origin) @ ph.R     # the desired position the insertion began from
+        late = m & (t >= res.plan.table[k][SEG.T1] - STATIC_S)
+        mr = _mask(res, kr) if kr is not None else np.zeros(len(t), bool)
+        removed = bool(mr.any() and tip[np.nonzero(mr)[0][-1], 2] > 0.0)
+        out.append({"name": ph.holes[j]["name"], "success": bool(seated[i1]) and removed,
+                    "seated": bool(seated[i1]), "removed": removed,
+                    "seated_s": float(t[np.nonzero(sm)[0][0]]) if sm.any() else None,
+                    "seating_force_n": float(np.mean(L["F"][late, 2])),
+                    "lateral_correction_m": float(np.linalg.norm(tip[i1, :2] - sent[:2])),
+                    "lateral_correction_xy_m": (tip[i1, :2] - sent[:2]).tolist(),
+                    "offset_from_axis_m": float(np.linalg.norm(tip[i1, :2] - centres[j])),
+                    "peak_force_n": float(np.max(np.linalg.norm(L["F"][m], axis=1))),
+                    "peak_torque_nm": float(np.max(np.linalg.norm(L["N"][m], axis=1))),
+                    "final_torque_nm": float(np.mean(np.linalg.norm(L["N"][late], axis=1))),
+                    "final_lateral_force_n": float(np.mean(np.linalg.norm(L["F"][late, :2], axis=1)))})
+    return {"holes": out}, {"tip depth below the top [m]": -tip[:, 2], "tip x, y (block) [m]": tip[:, :2],
+                            "|F| [N]": np.linalg.norm(L["F"], axis=1), "|N| [N m]": np.linalg.norm(L["N"], axis=1)}
