@@ -6,6 +6,7 @@ finishes, a worker killed mid-sweep, a scenario study with a real fault, one-lin
 one file per execution into its `log_dir`, so a test counts how often each point ran."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -292,3 +293,35 @@ def test_progress_a_line_a_second_off_a_terminal():
     p.update("done")                                   # a second later: one line
     p.update("", force=True)                           # the end: always
     assert s.getvalue().splitlines() == ["rdm: sweep: 50/50 points, done 40, failed 10, ETA 0 s"] * 2
+
+
+def test_point_whose_worker_dies_past_the_retries_is_lost_then_resumed(client, tmp_path, monkeypatch):
+    """With no reschedulings allowed, the point running on a killed worker is recorded `lost` (and
+    any point already queued on it; the study finishes); --resume runs them again."""
+    import runtime.studies.engine as engine
+    monkeypatch.setattr(engine, "RETRIES", 0)
+    log = tmp_path / "log"
+    log.mkdir()
+    spec = probe_spec(log, a="[1, 2, 3, 4, 5, 6]", b="[1]", sleep=0.3)
+    spec = dataclasses.replace(spec, points=tuple(({**p, "sleep_s": 1.5} if p["a"] == 1 else p, s)
+                                                  for p, s in spec.points))
+    killed = []
+
+    def kill_the_slow_one(rec, client):
+        slow = [p for p in log.iterdir() if p.name.startswith("1-1-")]
+        if slow and not killed:
+            killed.append(int(slow[0].name.split("-")[2]))
+            os.kill(killed[0], signal.SIGKILL)
+    c0, cluster = engine.local_client(2)
+    try:
+        s = run_study(spec, tmp_path / "out", client=c0, quiet=True, on_record=kill_the_slow_one)
+    finally:
+        c0.close()
+        cluster.close()
+    lost = s["statuses"]["lost"]                      # the point it ran, and any already queued on it
+    assert killed and s["points"] == 6 and lost >= 1 and s["done"] + lost == 6
+    rec = json.loads((tmp_path / "out" / "points" / "0000000.json").read_text())
+    assert rec["status"] == "lost" and "--resume" in rec["message"]
+    monkeypatch.setattr(engine, "RETRIES", 3)
+    s = run_study(spec, tmp_path / "out", client=client, quiet=True, resume=True)
+    assert (s["done"], s["ran"]) == (6, lost)

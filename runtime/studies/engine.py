@@ -200,10 +200,7 @@ def run_study(spec: Spec, out, scheduler=None, workers=None, resume=False, quiet
 def _compute(client, todo, spec, out, records, progress, on_record):
     from distributed import as_completed
     from distributed.client import FutureCancelledError
-    try:
-        from distributed.scheduler import KilledWorker
-    except ImportError:                                    # older distributed
-        from distributed import KilledWorker
+    from distributed.scheduler import KilledWorker
     run_id = secrets.token_hex(4)                      # a resumed study's tasks are new tasks
     futures = {client.submit(points_mod.run, job, key=f"rdm-sweep-{spec.digest}-{run_id}-{job.index}",
                              pure=False): job for job in todo}
@@ -238,7 +235,7 @@ def finish(spec: Spec, out: Path, records: dict, n_workers: int, wall: float, qu
     from ..scenarios import write_summary
     recs = [records[i] for i in sorted(records)]
     cols, data = table.rows(spec.parameters, spec.collect, recs)
-    written = table.write_tables(out, cols, data)
+    table.write_tables(out, cols, data)
     by = {s: sum(r["status"] == s for r in recs) for s in table.STATUSES}
     summary = {"study": spec.study, "description": spec.description, "spec": spec.source,
                "scenario": spec.scenario, "point": spec.point, "design": spec.design,
@@ -246,7 +243,6 @@ def finish(spec: Spec, out: Path, records: dict, n_workers: int, wall: float, qu
                "failed": by["fault"] + by["error"] + by["lost"], "statuses": by, "workers": n_workers,
                "retries": RETRIES, "point_wall_time_s": _stats([r["wall_time_s"] for r in recs]),
                "wall_time_s": wall, **this_run, "plots": []}
-    plot = None
     if spec.report is not None:
         extra = points_mod.hook("report", spec.report)(cols, data, spec, out)
         summary["plots"] = [Path(p).name for p in extra.pop("plots", [])]
