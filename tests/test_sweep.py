@@ -61,6 +61,7 @@ def executions(log_dir) -> list:
 
 @pytest.fixture(scope="module")
 def client():
+    """A client of a local cluster of 2 worker processes, one per test module (test_sweep_studies too)."""
     c, cluster = local_client(2)
     yield c
     c.close()

@@ -8,16 +8,9 @@ import json
 import pytest
 
 from runtime.studies import available, resolve
-from runtime.studies.engine import local_client, run_study
+from runtime.studies.engine import run_study
 from runtime.studies.spec import load_spec
-
-
-@pytest.fixture(scope="module")
-def client():
-    c, cluster = local_client(2)
-    yield c
-    c.close()
-    cluster.close()
+from test_sweep import client  # noqa: F401  (the 2-worker local cluster, one per module)
 
 
 def test_shipped_specs():
