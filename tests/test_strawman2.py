@@ -83,7 +83,8 @@ def test_strawman2_h6_7(run):
     -8 N (within 0.5 N) with the block's 5 mm (hole 1: 2 mm x, 5 mm y) misplacement corrected by the
     lateral compliance (4-6.5 mm); minimal moments (< 0.05 N m) and lateral forces (< 0.5 N) at the
     end of the insertion; hole 1 seated before the thesis' ~50 s."""
-    assert run["runs"]["default"]["fault"] is None
+    assert all(e["fault"] is None for e in run["runs"].values())
+    assert run["holes"] == run["runs"]["nominal"]["holes"]
     holes = {h["name"]: h for h in run["holes"]}
     assert list(holes) == ["hole1", "hole2"]
     for h in holes.values():
@@ -95,3 +96,11 @@ def test_strawman2_h6_7(run):
         assert h["peak_force_n"] > 8.0 and h["peak_torque_nm"] > 0.1
     assert holes["hole1"]["seated_s"] < 50.0
     assert holes["hole1"]["lateral_correction_xy_m"][1] == pytest.approx(0.005, abs=0.5e-3)
+
+
+def test_strawman2_misoriented_holes(run):
+    """The thesis' misoriented-holes variant (~5 deg error on the holes' axes): both holes still seat
+    and come out, the moment at the end of each insertion small (< 0.2 N m)."""
+    for h in run["runs"]["misoriented-holes"]["holes"]:
+        assert h["success"], h
+        assert h["final_torque_nm"] < 0.2 and h["seating_force_n"] == pytest.approx(-8.0, abs=0.5)
