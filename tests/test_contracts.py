@@ -200,3 +200,39 @@ def test_a_nan_input_never_gives_a_wrong_finite_output(name):
                     assert np.array_equal(run(value)[finite], with_nan[finite]), (name, spec.name, port.name, i)
                 if spec.name == "forward_kinematics" and robot.model.links[i].revolute:
                     assert not finite.all(), (name, port.name, i)
+
+
+_OPS = {"add": lambda a, b: a + b, "sub": lambda a, b: a - b, "mul": lambda a, b: a * b, "div": lambda a, b: a / b,
+        "neg": lambda a: -a, "lt": lambda a, b: float(a < b), "select": lambda c, a, b: a if c else b,
+        "sin": np.sin, "cos": np.cos, "sqrt": np.sqrt}
+
+
+def _run_ir(fn, inputs):
+    """The IR evaluated node by node in its order (every operand must be defined before it is used)."""
+    vals = []
+    for n in fn.nodes:
+        if n[0] == "in":
+            vals.append(float(inputs[n[1]][n[2]]))
+        elif n[0] == "const":
+            vals.append(n[1])
+        else:
+            assert all(x < len(vals) for x in n[1:]), n
+            vals.append(_OPS[n[0]](*(vals[x] for x in n[1:])))
+    return np.array([vals[k] for k in fn.outs])
+
+
+def test_streamed_schedule_keeps_the_function():
+    """ir.schedule (the regressor's streamed C): the same operations and the same outputs as the plain
+    order, every operand defined before use; in its C the outputs are stored among the computations."""
+    model = load_model(robot_path("stanford"))
+    fn = derive(BY_NAME["regressor"], chain(model), get_backend("casadi"))
+    plain = ir.optimise(fn)
+    assert fn.streamed and not plain.streamed
+    assert opcount.count(fn)["total"] == opcount.count(plain)["total"]
+    rng = np.random.default_rng(3)
+    ins = [rng.normal(size=size) for _, size, _ in fn.inputs]
+    assert np.array_equal(_run_ir(fn, ins), _run_ir(plain, ins))
+    body = [code for code, _ in emit.body(fn, model.name, emit.trig_batch(fn))]
+    stores = [k for k, line in enumerate(body) if line.startswith("Y[")]
+    computed = [k for k, line in enumerate(body) if line.startswith("const double") and "=" in line and "[" not in line]
+    assert stores[0] < computed[-1] and len(stores) == len(fn.outs)
