@@ -84,6 +84,6 @@ def section(R) -> list:
             f"| 1 | {w1['points_per_s']:.2f} | {w1['compute_wall_time_s']:.2f} | {w1['point_median_s'] * 1e3:.0f} |",
             f"| 2 | {w2['points_per_s']:.2f} | {w2['compute_wall_time_s']:.2f} | {w2['point_median_s'] * 1e3:.0f} |",
             "",
-            f"Speed-up on 2 workers: **{S['speedup_2']:.2f}×** (aim ≥ {TARGET_SPEEDUP}×). One point in this process "
-            f"without Dask: {S['serial_point_s'] * 1e3:.0f} ms; Dask's and the engine's cost per point on one "
+            f"Speed-up on 2 workers: **{S['speedup_2']:.2f}×** (aim ≥ {TARGET_SPEEDUP}×). One point in this "
+            f"process without Dask: {S['serial_point_s'] * 1e3:.0f} ms; Dask's and the engine's cost per point on one "
             f"worker (wall per point less the point's own time): {S['overhead_per_point_s'] * 1e3:.1f} ms.", ""]

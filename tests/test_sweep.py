@@ -178,8 +178,8 @@ def test_scenario_study_with_a_fault(client, tmp_path):
 
 
 @pytest.mark.parametrize("text, field", [
-    ("study: x\npoint: test_sweep:probe\ngrid: {a: [1]}\nrandom: {samples: 2, seed: 1, parameters: {a: {uniform: [0, 1]}}}",
-     "grid"),
+    ("study: x\npoint: test_sweep:probe\ngrid: {a: [1]}\n"
+     "random: {samples: 2, seed: 1, parameters: {a: {uniform: [0, 1]}}}", "grid"),
     ("study: x\nscenario: table5-3\ngrid: {controller.kp: [1]}", "collect"),
     ("study: x\nscenario: nope\ngrid: {a: [1]}\ncollect: {f: runs.x}", "scenario"),
     ("study: x\npoint: test_sweep:probe\nrandom: {samples: 2, seed: 1, parameters: {a: {gauss: [0, 1]}}}",

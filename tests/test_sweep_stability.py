@@ -17,7 +17,8 @@ def test_routh_bound_closed_form():
     # xi = 1: w_n T_s < (3 - sqrt 5) / 2 = 0.382 (the correction of D.1), not 0.5 of (6.3.9)
     assert st.routh_bound(1.0, 1.0) == pytest.approx((3 - math.sqrt(5)) / 2, rel=1e-14)
     assert round(st.routh_bound(1.0, 1.0), 3) == 0.382
-    assert min(2 / TS, 1 / (2 * TS)) == 100.0 and st.thesis_stable(99.9, 1.0, TS) and not st.thesis_stable(100.1, 1.0, TS)
+    assert min(2 / TS, 1 / (2 * TS)) == 100.0
+    assert st.thesis_stable(99.9, 1.0, TS) and not st.thesis_stable(100.1, 1.0, TS)
 
 
 def printed(value: float, text: str) -> bool:

@@ -256,8 +256,9 @@ def finish(spec: Spec, out: Path, records: dict, n_workers: int, wall: float, qu
         fails = [r for r in recs if r["status"] != "done"]
         for r in fails[:5]:
             print(f"rdm: sweep: point {r['index']} {r['status']}: {r['message']}", file=sys.stderr)
+        workers = f"{n_workers} worker{'s' if n_workers != 1 else ''}"
         print(f"rdm: {spec.study}: {summary['done']} of {summary['points']} points done, {summary['failed']} failed "
-              f"({wall:.1f} s, {n_workers} workers); wrote {out}/ (results.csv, results.parquet, summary.json"
+              f"({wall:.1f} s, {workers}); wrote {out}/ (results.csv, results.parquet, summary.json"
               + "".join(f", {p}" for p in summary["plots"]) + ")")
     return summary
 

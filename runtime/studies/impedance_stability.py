@@ -135,7 +135,8 @@ def classify(x: np.ndarray) -> tuple[bool, float]:
 def check(params: dict):
     for k in params:
         if k not in PARAMS:
-            raise RdmInputError(k, f"not a parameter of impedance-stability (its parameters: {', '.join(sorted(PARAMS))})")
+            raise RdmInputError(k, "not a parameter of impedance-stability (its parameters: "
+                                   f"{', '.join(sorted(PARAMS))})")
     for k in ("omega_n", "xi"):
         if k not in params:
             raise RdmInputError(k, "missing: the grid or set: must give it")
