@@ -249,7 +249,7 @@ def finish(spec: Spec, out: Path, records: dict, n_workers: int, wall: float, qu
         summary.update(extra)
     else:
         plot = table.generic_plot(out, spec.study, spec.parameters, cols, data,
-                                  f"{spec.study}: {spec.description}"[:120])
+                                  (f"{spec.study}: {spec.description}" if spec.description else spec.study)[:120])
         summary["plots"] = [plot.name] if plot is not None else []
     write_summary(summary, out)
     if not quiet:
