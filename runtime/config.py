@@ -96,7 +96,8 @@ The log (runtime.layout.log_columns) has, besides the columns of every mode, qd_
 reference rate and s = qd - qd_r of slotine-li; 0 otherwise), a_hat (p: the parameter estimates of
 slotine-li; 0 otherwise), F2 (3: the second contact's force robot -> surface, base axes; 0 without
 contact2), q_d and qd_d (n: the joint reference of ldpd and the joint PID; the measured angles and rates
-otherwise).
+otherwise), N and Nm (3: the true and the measured moment robot -> environment about the tool point,
+axes of {C}).
 
 What one run may cost is bounded before anything is allocated (a bad value is a one-line error
 naming the field): the duration (MAX_DURATION_S), the controller rate (MAX_CONTROL_RATE_HZ; jittered
