@@ -278,3 +278,40 @@ def test_strawman1_errors_are_joint_friction(red):
     f, _ = ch6.strawman1(red, Simulation(red, cfg).run())
     assert f["max_x_error_m"] == pytest.approx(2.0 / 1100, rel=0.05)
     assert f["max_y_error_m"] == pytest.approx(5.0 / 1100, rel=0.05)
+
+
+PEG = ("environment: {peg_in_hole: {block: {origin: [0, 0, 0], stiffness: 1e4}, bore_radius: 0.01025, depth: 0.05, "
+       "holes: [{name: a, center: [0, 0], chamfer_radius: 0.0185}%s], "
+       "peg: {radius: %s, tip_radius: 0.003, cone_length: %s, length: 0.04, flange_radius: 0.025}}}")
+
+
+@pytest.mark.parametrize("section, field", [
+    ("environment: {surface: {point: [0, 0, 0], normal: [0, 0, 1], stiffness: 1, points: []}}",
+     "environment.surface.points"),
+    ("environment: {surface: {point: [0, 0, 0], normal: [0, 0, 1], stiffness: 1, points: [[0, 0]]}}",
+     "environment.surface.points"),
+    ("environment: {surface: {point: [0, 0, 0], normal: [0, 0, 1], stiffness: 1, points: [[0, 0, .nan]]}}",
+     "environment.surface.points"),
+    ("environment: {surface: {point: [0, 0, 0], normal: [0, 0, 1], stiffness: 1, points: "
+     + str([[0, 0, 0]] * 9) + "}}", "environment.surface.points"),
+    ("sensor: {noise_at: filter}", "sensor.noise_at"),
+    (PEG % ("", "0.011", "0.007"), "environment.peg_in_hole.peg.radius"),
+    (PEG % ("", "0.010", "0.05"), "environment.peg_in_hole.peg.cone_length"),
+    (PEG % (", {name: a, center: [0.1, 0], chamfer_radius: 0.0185}", "0.010", "0.007"),
+     "environment.peg_in_hole.holes[1].name"),
+    (PEG % (", {name: b, center: [0.1, 0], chamfer_radius: 0.01}", "0.010", "0.007"),
+     "environment.peg_in_hole.holes[1].chamfer_radius"),
+    (PEG % (", {name: b, center: [0.1, 0], chamfer_radius: 0.03}", "0.010", "0.007"),
+     "environment.peg_in_hole.holes[1].chamfer_radius"),
+    (PEG.replace("holes: [", "holes: [{name: b, center: [0.1], chamfer_radius: 0.02}, ") % ("", "0.010", "0.007"),
+     "environment.peg_in_hole.holes[0].center"),
+])
+def test_bad_ch6_keys_are_one_line_errors_naming_the_field(tmp_path, section, field):
+    from rdm.errors import RdmInputError
+    from runtime.config import load_scenario
+    path = tmp_path / "bad.yaml"
+    path.write_text("scenario: t\ninitial: {q_deg: [0, 0, 0]}\ntask: {segments: [{T: 1, S: '111111', "
+                    "M: [1, 1, 1, 1, 1, 1], B: [1, 1, 1, 1, 1, 1], K: [1, 1, 1, 1, 1, 1]}]}\n" + section + "\n")
+    with pytest.raises(RdmInputError) as e:
+        load_scenario(path, 3)
+    assert f": {field}: " in str(e.value) and "\n" not in str(e.value)
