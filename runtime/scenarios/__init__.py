@@ -1,7 +1,8 @@
 """Scenarios a user can run: `rdm simulate NAME [--out DIR] [--robot ROBOT]`.
 
 NAME is one of the scenario files in this directory (`available()`: table5-3, self-motion,
-impedance-step, surface-cleaning, and the Chapter 3 experiments ch3-*) or the path of a scenario YAML
+impedance-step, surface-cleaning, the Chapter 3 experiments ch3-*, the Chapter 6 ones ch6-*, strawman1,
+strawman2) or the path of a scenario YAML
 file of your own. A file may name the robot it is written for (`robot:` a bundled robot's name or a
 description file relative to the scenario file, e.g. robots/planar3_ch4.yaml for the Chapter 4
 experiments); `--robot` overrides it, and without either the robot is REDIESTRO. A file's `kind`

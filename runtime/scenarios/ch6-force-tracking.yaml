@@ -3,9 +3,10 @@
 # retuned m 400 / b 4000. The thesis measured ~10 s and ~5 s: the real contact is much softer. The
 # contact here is chosen to reproduce that: k_e = 3000 N/m (eraser pad + board + harmonic drives + links,
 # D.3): the loop (6.3.3) is then overdamped, zeta = b / (2 sqrt(k_e m)) = 1.83 for both (6.3.16 keeps
-# zeta), its slow pole k_e / b-ish gives 2 % settling of 9.7 s and 4.9 s from contact (the ideal loop;
-# runtime.scenarios.ch6 `force_response`, which also gives the k_e = 10^4 prediction, 2.3 s by the same
-# 2 % definition: the thesis' 2.53 s is T_n = 2 pi / omega_n). Surface friction mu 0.25 (5 N at 20 N).
+# zeta), its slow pole (~k_e / b) gives 2 % settling of 9.6 s and 4.8 s from contact at the approach
+# speeds F^d / b (the ideal loop; runtime.scenarios.ch6 `force_response`, which also gives the
+# k_e = 10^4 prediction, 2.1 s by the same 2 % definition: the thesis' 2.53 s is T_n = 2 pi / omega_n).
+# Surface friction mu 0.25 (5 N at 20 N).
 # The Chapter 6 controller (D.0): modified AHIC, kp 400, kv 40, no friction compensation, 7.81 Hz JR3.
 scenario: ch6-force-tracking
 description: H6-2/H6-3, 20 N force response, force axis m 1600 / b 8000 against m 400 / b 4000 (k_e 3000 N/m)
