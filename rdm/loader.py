@@ -22,6 +22,7 @@ from .derive.functions import BY_NAME, REGRESSOR_FRICTION
 from .derive.regressor import kinematics_difference, physical_names, physical_values
 from .errors import RdmInputError
 from .model import RobotModel, load_model
+from .urdf import resolve
 
 OPTIONAL_ZERO = {"wrench"}
 BUNDLED = Path(str(files("rdm") / "robots"))       # robots/ of the checkout, shipped as rdm/robots
@@ -231,11 +232,14 @@ class Robot:
 
 
 def generate_robot(robot, backend: str = "casadi", out=None, quiet: bool = True, level: int = gen.DEFAULT_LEVEL,
-                   force: bool = False, regressor_friction: bool = False):
-    """(model, build directory) of a robot (a description file, a bundled robot's name or a
-    RobotModel), generated into `out` (default `default_out`) unless cached; `force` lets generation
-    exceed rdm.generate.MAX_DOF joints; `regressor_friction` adds the friction columns to the
-    regressor (its own build)."""
+                   force: bool = False, regressor_friction: bool = False, tip: str | None = None,
+                   base: str | None = None):
+    """(model, build directory) of a robot (a description file, a URDF with `tip` and optionally
+    `base` selecting its chain: `rdm.urdf.resolve`, a bundled robot's name or a RobotModel), generated
+    into `out` (default `default_out`) unless cached; `force` lets generation exceed
+    rdm.generate.MAX_DOF joints; `regressor_friction` adds the friction columns to the regressor (its
+    own build)."""
+    robot = resolve(robot, tip, base)
     if isinstance(robot, RobotModel):
         model, source = robot, robot.name
     else:
@@ -247,12 +251,14 @@ def generate_robot(robot, backend: str = "casadi", out=None, quiet: bool = True,
 
 
 def load(robot, backend: str = "casadi", out=None, quiet: bool = True, level: int = gen.DEFAULT_LEVEL,
-         force: bool = False, regressor_friction: bool = False) -> Robot:
+         force: bool = False, regressor_friction: bool = False, tip: str | None = None,
+         base: str | None = None) -> Robot:
     """Load a robot, generating and compiling its kernels if needed (cached; `generate_robot`).
 
-    `robot` is a description file, a bundled robot's name (`bundled_robots()`) or a RobotModel; `out`
-    the generated/ folder (default `default_out`); `level` one of rdm.derive.chain.LEVELS (default
-    DEFAULT_LEVEL, everything); `force` allows more than rdm.generate.MAX_DOF joints;
+    `robot` is a description file, a URDF (`tip` its tool link, `base` its base link, default the
+    URDF's root: the chain base -> tip, `rdm.urdf.resolve`), a bundled robot's name
+    (`bundled_robots()`) or a RobotModel; `out` the generated/ folder (default `default_out`); `level`
+    one of rdm.derive.chain.LEVELS (default DEFAULT_LEVEL, everything); `force` allows more than rdm.generate.MAX_DOF joints;
     `regressor_friction` builds the regressor with the 2n friction columns FV (qd_j), FC (sgn(qd_j))
     after theta's, their values the motors' viscous and coulomb (keyed apart: its own cache entry)."""
-    return Robot(*generate_robot(robot, backend, out, quiet, level, force, regressor_friction))
+    return Robot(*generate_robot(robot, backend, out, quiet, level, force, regressor_friction, tip, base))
