@@ -39,7 +39,7 @@ def test_overestimated_friction_degrades(summary):
 def test_higher_gains_reduce_the_degradation(summary):
     """The thesis' conclusion of S5-L2/H5-L3: raising the gains (Kp 100, Kv 20) with the same f^ = 1.3 f
     brings joint 2's RMS error below half the exact run's at Kp 10, Kv 6.3."""
-    assert summary["hardware-gains"]["joint_error_rms_deg"][1] < 0.5 * summary["exact"]["joint_error_rms_deg"][1]
+    assert summary["higher-gains"]["joint_error_rms_deg"][1] < 0.5 * summary["exact"]["joint_error_rms_deg"][1]
 
 
 def test_without_friction_the_linearisation_is_exact(red):

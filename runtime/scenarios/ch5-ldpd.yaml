@@ -5,9 +5,9 @@
 # low gains Kp = 10, Kv = 6.3 (omega 3.16 rad/s, zeta ~ 1 per decoupled joint). The thesis plots
 # joint 2's tracking error.
 # Variants: exact (f^ = the plant's friction model with its parameters: the error essentially
-# converges to zero, Fig 5.17), friction-1.3 (f^ = 1.3 f: degraded, Fig 5.18), hardware-gains: the
-# thesis' simulation gains are the hardware run's (10 / 6.3, Fig 5.19), so a third run at them would
-# repeat friction-1.3; this variant shows instead the thesis' conclusion of the comparison ("raising
+# converges to zero, Fig 5.17), friction-1.3 (f^ = 1.3 f: degraded, Fig 5.18), both at the hardware
+# run's gains (the thesis' simulations used 10 / 6.3 too, Fig 5.19), so a third run at those gains would
+# repeat friction-1.3; the third variant, higher-gains, shows instead the thesis' conclusion of the comparison ("raising
 # gains improves tracking"): f^ = 1.3 f at the ERC gains of the Chapter 5 AHIC study, Kp = 100, Kv = 20
 # (E.3) per joint.
 # Chosen (the thesis gives no trajectory, duration or initial state, Q-55): from the isotropic
@@ -39,6 +39,6 @@ controller:
 variants:
   exact: {}
   friction-1.3: {controller: {friction_scale: 1.3}}
-  hardware-gains: {controller: {friction_scale: 1.3, kp: 100, kv: 20}}
+  higher-gains: {controller: {friction_scale: 1.3, kp: 100, kv: 20}}
 plot: force
 measure: [joints, ldpd]
