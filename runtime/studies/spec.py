@@ -46,7 +46,7 @@ import hashlib
 import itertools
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -77,7 +77,6 @@ class Spec:
     figures: str | None
     report: str | None
     design: str                       # grid | random
-    extra: dict = field(default_factory=dict)
 
     @property
     def digest(self) -> str:
