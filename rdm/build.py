@@ -285,7 +285,7 @@ def fastcall_module(cache_root: Path):
     so = f"{name}{sysconfig.get_config_var('EXT_SUFFIX')}"
     if not intact(d, ("module",)):
         with assembling(d, "_fastcall", ("module",)) as tmp:
-            run_compiler(["gcc", "-O2", "-shared", "-fPIC", "-std=c99", "-Wall", "-Wextra",
+            run_compiler(["gcc", "-O2", "-shared", "-fPIC", "-pthread", "-std=c99", "-Wall", "-Wextra",
                           f"-I{sysconfig.get_paths()['include']}", f"-I{np.get_include()}", str(src),
                           "-o", str(tmp / so)])
             write_manifest(tmp, {"module": name}, [so])

@@ -5,22 +5,33 @@
  * way: one vectorcall, inputs read in place when they are aligned native-endian float64 C-contiguous
  * vectors of the right size (other ints and floats are converted once; anything else is refused),
  * outputs allocated as new arrays or taken from `out=`. Inputs may be passed by keyword.
+ *
+ * Batches: an input given as an (N, size) stack makes the call a batch of N rows, looped here in C with the
+ * GIL released; the other inputs are then either stacks of the same N rows or single vectors used by every
+ * row, and each output is (N, ...) (out=: exactly that shape). `workers=` splits the rows over that many
+ * POSIX threads (None: 1). Every row is one call of the kernel on that row's inputs, so a batch equals the
+ * per-row calls bit for bit, whatever `workers`. Outputs given by out= must not share memory with the inputs
+ * or with each other (one call or a batch).
  */
 #define PY_SSIZE_T_CLEAN
 #define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
 #include <Python.h>
 #include <structmember.h>
 #include <numpy/arrayobject.h>
+#include <pthread.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #define MAX_ARGS 8           /* inputs plus outputs: the arities kernel_call dispatches (k2..k8) */
 #define MAX_NDIM 3          /* output arrays of up to three dimensions (link_frames' R[n+1][3][3]) */
 
+typedef void (*kfn)(void);   /* a kernel's address; function pointers convert to each other in ISO C */
+
 typedef struct {
     PyObject_HEAD
     vectorcallfunc vectorcall;
-    void *fn;
+    kfn fn;                  /* the C function, cast to its arity at the call */
     int n_in, n_out;
     npy_intp in_size[MAX_ARGS];
     int out_nd[MAX_ARGS];
@@ -31,6 +42,7 @@ typedef struct {
     PyObject *qualname;      /* __qualname__, named in errors: "robot.inverse_dynamics" */
     PyObject *arg_names;     /* tuple of interned str, inputs then outputs */
     PyObject *out_name;      /* interned "out" */
+    PyObject *workers_name;  /* interned "workers" */
     PyObject *error;         /* rdm.errors.RdmInputError */
     PyObject *doc;           /* __doc__ */
     PyObject *text_signature; /* __text_signature__: "(q, qd, qdd, wrench=None, *, out=None)" */
@@ -44,10 +56,103 @@ typedef void (*k6)(double *, double *, double *, double *, double *, double *);
 typedef void (*k7)(double *, double *, double *, double *, double *, double *, double *);
 typedef void (*k8)(double *, double *, double *, double *, double *, double *, double *, double *);
 
-/* The one-line RdmInputError naming the argument: field "robot.function(arg)" or "robot.function(out=arg)". */
-static void argument_error(Kernel *k, const char *fmt, int i, const char *problem)
+/* One call of the kernel `fn` of `arity` arguments (2..MAX_ARGS, checked by kernel_new). */
+static inline void call_kernel(kfn fn, int arity, double *const *p)
 {
-    PyObject *field = PyUnicode_FromFormat(fmt, k->qualname, PyTuple_GET_ITEM(k->arg_names, i));
+    switch (arity) {
+    case 2: ((k2)fn)(p[0], p[1]); break;
+    case 3: ((k3)fn)(p[0], p[1], p[2]); break;
+    case 4: ((k4)fn)(p[0], p[1], p[2], p[3]); break;
+    case 5: ((k5)fn)(p[0], p[1], p[2], p[3], p[4]); break;
+    case 6: ((k6)fn)(p[0], p[1], p[2], p[3], p[4], p[5]); break;
+    case 7: ((k7)fn)(p[0], p[1], p[2], p[3], p[4], p[5], p[6]); break;
+    default: ((k8)fn)(p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7]); break;
+    }
+}
+
+/* Rows [first, end) of a batch: argument i of row r at base[i] + r * step[i] (step 0: an input broadcast
+ * over the rows). */
+typedef struct {
+    kfn fn;
+    int arity;
+    double *base[MAX_ARGS];
+    npy_intp step[MAX_ARGS];
+    npy_intp first, end;
+} Rows;
+
+static void run_rows(const Rows *job)
+{
+    double *p[MAX_ARGS];
+    npy_intp r;
+    int i;
+    for (r = job->first; r < job->end; r++) {
+        for (i = 0; i < job->arity; i++)
+            p[i] = job->base[i] + r * job->step[i];
+        call_kernel(job->fn, job->arity, p);
+    }
+}
+
+static void *rows_thread(void *job)
+{
+    run_rows((const Rows *)job);
+    return NULL;
+}
+
+/* The rows of `job` split into min(workers, rows) contiguous chunks of equal size (+-1), chunk 0 run by the
+ * calling thread and each other one by a POSIX thread (by the calling thread too if it cannot be started),
+ * all with the GIL released. Every row is the same call whatever the split: the results do not depend on
+ * `workers`. Returns 0, or -1 with MemoryError set (nothing run). */
+static int run_batch(const Rows *job, Py_ssize_t workers)
+{
+    npy_intp n = job->end - job->first, t;
+    Rows *chunk;
+    pthread_t *thread;
+    char *started;
+    if (workers > n)
+        workers = n;
+    if (workers <= 1) {
+        Py_BEGIN_ALLOW_THREADS
+        run_rows(job);
+        Py_END_ALLOW_THREADS
+        return 0;
+    }
+    chunk = PyMem_New(Rows, workers);
+    thread = PyMem_New(pthread_t, workers);
+    started = PyMem_New(char, workers);
+    if (!chunk || !thread || !started) {
+        PyMem_Free(chunk);
+        PyMem_Free(thread);
+        PyMem_Free(started);
+        PyErr_NoMemory();
+        return -1;
+    }
+    for (t = 0; t < workers; t++) {
+        chunk[t] = *job;
+        chunk[t].first = job->first + t * (n / workers) + (t < n % workers ? t : n % workers);
+        chunk[t].end = chunk[t].first + n / workers + (t < n % workers);
+    }
+    Py_BEGIN_ALLOW_THREADS
+    for (t = 1; t < workers; t++)
+        started[t] = pthread_create(&thread[t], NULL, rows_thread, &chunk[t]) == 0;
+    run_rows(&chunk[0]);
+    for (t = 1; t < workers; t++) {
+        if (started[t])
+            pthread_join(thread[t], NULL);
+        else
+            run_rows(&chunk[t]);
+    }
+    Py_END_ALLOW_THREADS
+    PyMem_Free(chunk);
+    PyMem_Free(thread);
+    PyMem_Free(started);
+    return 0;
+}
+
+/* The one-line RdmInputError naming the argument `name`: field "robot.function(name)" or
+ * "robot.function(out=name)" as `fmt` says. */
+static void field_error(Kernel *k, const char *fmt, PyObject *name, const char *problem)
+{
+    PyObject *field = PyUnicode_FromFormat(fmt, k->qualname, name);
     PyObject *err = field ? PyObject_CallFunction(k->error, "Os", field, problem) : NULL;
     if (err) {
         PyErr_SetObject(k->error, err);
@@ -56,17 +161,33 @@ static void argument_error(Kernel *k, const char *fmt, int i, const char *proble
     Py_XDECREF(field);
 }
 
-static int fast_vector(PyObject *o, npy_intp size)
+/* The same for argument i (inputs, then outputs). */
+static void argument_error(Kernel *k, const char *fmt, int i, const char *problem)
+{
+    field_error(k, fmt, PyTuple_GET_ITEM(k->arg_names, i), problem);
+}
+
+static int usable(PyObject *o)
 {
     PyArrayObject *a = (PyArrayObject *)o;
     return PyArray_CheckExact(o) && PyArray_TYPE(a) == NPY_DOUBLE && PyArray_ISNOTSWAPPED(a) &&
-           PyArray_CHKFLAGS(a, NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED) && PyArray_NDIM(a) == 1 &&
-           PyArray_DIM(a, 0) == size;
+           PyArray_CHKFLAGS(a, NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED);
 }
 
-/* Input i as a new aligned native float64 C-contiguous array of the kernel's size, or NULL with the error
- * set. Only integer and real floating-point numbers are accepted: None, bools, complex numbers, strings,
- * bytes and other objects are refused rather than cast. */
+static int fast_vector(PyObject *o, npy_intp size)
+{
+    return usable(o) && PyArray_NDIM((PyArrayObject *)o) == 1 && PyArray_DIM((PyArrayObject *)o, 0) == size;
+}
+
+/* An (N, size) stack usable in place. */
+static int fast_stack(PyObject *o, npy_intp size)
+{
+    return usable(o) && PyArray_NDIM((PyArrayObject *)o) == 2 && PyArray_DIM((PyArrayObject *)o, 1) == size;
+}
+
+/* Input i as a new aligned native float64 C-contiguous array, one vector of the kernel's size or an (N, size)
+ * stack of them, or NULL with the error set. Only integer and real floating-point numbers are accepted: None,
+ * bools, complex numbers, strings, bytes and other objects are refused rather than cast. */
 static PyArrayObject *input_array(Kernel *k, int i, PyObject *o)
 {
     char msg[160];
@@ -100,11 +221,12 @@ static PyArrayObject *input_array(Kernel *k, int i, PyObject *o)
                           NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED | NPY_ARRAY_NOTSWAPPED | NPY_ARRAY_FORCECAST);
     Py_DECREF(a);
     a = (PyArrayObject *)o;
-    if (a && (PyArray_SIZE(a) != k->in_size[i] || PyArray_NDIM(a) > 1)) {
+    if (a && !(PyArray_NDIM(a) <= 1 && PyArray_SIZE(a) == k->in_size[i]) &&
+        !(PyArray_NDIM(a) == 2 && PyArray_DIM(a, 1) == k->in_size[i])) {
         PyObject *shape = PyObject_GetAttrString(o, "shape");
         PyObject *s = shape ? PyObject_Str(shape) : NULL;
-        PyOS_snprintf(msg, sizeof msg, "expected shape (%ld,), got %.60s", (long)k->in_size[i],
-                      s ? PyUnicode_AsUTF8(s) : "?");
+        PyOS_snprintf(msg, sizeof msg, "expected shape (%ld,) or (N, %ld), got %.60s", (long)k->in_size[i],
+                      (long)k->in_size[i], s ? PyUnicode_AsUTF8(s) : "?");
         Py_XDECREF(s);
         Py_XDECREF(shape);
         Py_DECREF(a);
@@ -114,8 +236,8 @@ static PyArrayObject *input_array(Kernel *k, int i, PyObject *o)
     return a;
 }
 
-/* Input slot of keyword `key` (a str): 0..n_in-1, n_in for out=, -1 if unknown. The names are
- * interned, as the keywords of a call site are, so identity usually decides. */
+/* Input slot of keyword `key` (a str): 0..n_in-1, n_in for out=, n_in + 1 for workers=, -1 if unknown. The
+ * names are interned, as the keywords of a call site are, so identity usually decides. */
 static int keyword_slot(Kernel *k, PyObject *key)
 {
     int i;
@@ -124,23 +246,71 @@ static int keyword_slot(Kernel *k, PyObject *key)
             return i;
     if (key == k->out_name)
         return k->n_in;
+    if (key == k->workers_name)
+        return k->n_in + 1;
     for (i = 0; i < k->n_in; i++)
         if (PyUnicode_Compare(key, PyTuple_GET_ITEM(k->arg_names, i)) == 0)
             return i;
-    return PyUnicode_Compare(key, k->out_name) == 0 ? k->n_in : -1;
+    if (PyUnicode_Compare(key, k->out_name) == 0)
+        return k->n_in;
+    return PyUnicode_Compare(key, k->workers_name) == 0 ? k->n_in + 1 : -1;
+}
+
+/* workers=: None -> 1, else an int >= 1 (any object with __index__ but a bool). -1 with the error set. */
+static Py_ssize_t workers_of(Kernel *k, PyObject *o)
+{
+    char msg[160];
+    Py_ssize_t w = -1;
+    if (!o || o == Py_None)
+        return 1;
+    if (!PyBool_Check(o) && PyIndex_Check(o)) {
+        w = PyNumber_AsSsize_t(o, NULL);
+        if (w == -1 && PyErr_Occurred())
+            return -1;
+    }
+    if (w < 1) {
+        PyObject *r = PyObject_Repr(o);
+        PyOS_snprintf(msg, sizeof msg, "expected None or an int >= 1 (threads), got %.60s",
+                      r ? PyUnicode_AsUTF8(r) : "?");
+        Py_XDECREF(r);
+        field_error(k, "%U(%U)", k->workers_name, msg);
+        return -1;
+    }
+    return w;
+}
+
+/* "(4, 3, 3)": a shape in msg. */
+static void shape_text(char *msg, size_t size, npy_intp rows, int nd, const npy_intp *dims)
+{
+    size_t used = 0;
+    int d;
+    msg[0] = '\0';
+    if (rows >= 0)
+        used += (size_t)PyOS_snprintf(msg, size, "(%ld", (long)rows);
+    for (d = 0; d < nd && used < size; d++)
+        used += (size_t)PyOS_snprintf(msg + used, size - used, "%s%ld", used ? ", " : "(", (long)dims[d]);
+    if (used < size)
+        PyOS_snprintf(msg + used, size - used, nd == 1 && rows < 0 ? ",)" : ")");
+}
+
+static int overlap(const double *a, npy_intp na, const double *b, npy_intp nb)
+{
+    return na > 0 && nb > 0 && a < b + nb && b < a + na;
 }
 
 static PyObject *kernel_call(PyObject *self, PyObject *const *args, size_t nargsf, PyObject *kwnames)
 {
     Kernel *k = (Kernel *)self;
-    Py_ssize_t nargs = PyVectorcall_NARGS(nargsf), j;
+    Py_ssize_t nargs = PyVectorcall_NARGS(nargsf), j, workers;
     PyObject *const *given = args;      /* the input objects: the positional ones, or `by_slot` with keywords */
     PyObject *by_slot[MAX_ARGS];
     PyObject *keep[MAX_ARGS] = {0};
     PyObject *outs[MAX_ARGS] = {0};
     double *ptr[MAX_ARGS];
-    PyObject *out = NULL, *result = NULL;
-    int i, n_new = 0;
+    npy_intp rows[MAX_ARGS];            /* per input: -1 one vector, else the rows of an (N, size) stack */
+    npy_intp n_rows = -1;               /* -1: one call; else the batch's rows */
+    PyObject *out = NULL, *workers_arg = NULL, *result = NULL;
+    int i, m, n_new = 0, lead = -1;
 
     if (nargs > k->n_in) {
         PyErr_Format(PyExc_TypeError, "%U() takes at most %d positional arguments (%zd given)", k->qualname,
@@ -159,6 +329,8 @@ static PyObject *kernel_call(PyObject *self, PyObject *const *args, size_t nargs
             }
             if (slot == k->n_in) {
                 out = args[nargs + j] == Py_None ? NULL : args[nargs + j];
+            } else if (slot == k->n_in + 1) {
+                workers_arg = args[nargs + j];
             } else if (by_slot[slot]) {
                 PyErr_Format(PyExc_TypeError, "%U() got multiple values for argument '%U'", k->qualname,
                              PyTuple_GET_ITEM(k->arg_names, slot));
@@ -170,6 +342,9 @@ static PyObject *kernel_call(PyObject *self, PyObject *const *args, size_t nargs
         given = by_slot;
         nargs = k->n_in;
     }
+    workers = workers_of(k, workers_arg);
+    if (workers < 0)
+        return NULL;
     for (i = 0; i < k->n_in; i++) {
         PyObject *o = i < nargs ? given[i] : NULL;
         if (!o || (o == Py_None && PyTuple_GET_ITEM(k->defaults, i) != Py_None)) {
@@ -180,34 +355,74 @@ static PyObject *kernel_call(PyObject *self, PyObject *const *args, size_t nargs
                 goto fail;
             }
         }
-        if (!fast_vector(o, k->in_size[i])) {
+        if (fast_vector(o, k->in_size[i])) {
+            rows[i] = -1;
+        } else if (fast_stack(o, k->in_size[i])) {
+            rows[i] = PyArray_DIM((PyArrayObject *)o, 0);
+        } else {
             PyArrayObject *a = input_array(k, i, o);
             if (!a)
                 goto fail;
             keep[i] = (PyObject *)a;
             o = (PyObject *)a;
+            rows[i] = PyArray_NDIM(a) == 2 ? PyArray_DIM(a, 0) : -1;
+        }
+        if (rows[i] >= 0 && n_rows < 0) {
+            n_rows = rows[i];
+            lead = i;
+        } else if (rows[i] >= 0 && rows[i] != n_rows) {
+            char msg[160];
+            PyOS_snprintf(msg, sizeof msg, "%ld rows, %s has %ld: stacked inputs need the same rows", (long)rows[i],
+                          PyUnicode_AsUTF8(PyTuple_GET_ITEM(k->arg_names, lead)), (long)n_rows);
+            argument_error(k, "%U(%U)", i, msg);
+            goto fail;
         }
         ptr[i] = (double *)PyArray_DATA((PyArrayObject *)o);
     }
     for (i = 0; i < k->n_out; i++) {
         PyObject *o;
+        npy_intp stacked[MAX_NDIM + 1];
+        const npy_intp *dims = k->out_dims[i];      /* the output's shape: one call's, or (N, ...) */
+        int nd = k->out_nd[i];
+        if (n_rows >= 0) {
+            stacked[0] = n_rows;
+            memcpy(stacked + 1, k->out_dims[i], (size_t)nd * sizeof *stacked);
+            dims = stacked;
+            nd++;
+        }
         if (out) {
+            PyArrayObject *a;
             o = k->n_out == 1 ? out : (PyTuple_Check(out) && PyTuple_GET_SIZE(out) == k->n_out
                                            ? PyTuple_GET_ITEM(out, i) : NULL);
-            if (!o || !PyArray_CheckExact(o) || PyArray_TYPE((PyArrayObject *)o) != NPY_DOUBLE ||
-                !PyArray_ISNOTSWAPPED((PyArrayObject *)o) ||
-                !PyArray_CHKFLAGS((PyArrayObject *)o, NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED) ||
-                PyArray_SIZE((PyArrayObject *)o) != k->out_size[i] ||
-                !PyArray_ISWRITEABLE((PyArrayObject *)o)) {
-                char msg[128];
-                PyOS_snprintf(msg, sizeof msg, "expected a writeable, aligned, C-contiguous float64 array of %ld "
-                              "elements in native byte order", (long)k->out_size[i]);
+            a = (PyArrayObject *)o;
+            if (!o || !usable(o) || !PyArray_ISWRITEABLE(a) ||
+                (n_rows < 0 ? PyArray_SIZE(a) != k->out_size[i]
+                            : PyArray_NDIM(a) != nd || !PyArray_CompareLists(PyArray_DIMS(a), (npy_intp *)dims, nd))) {
+                char msg[160], shape[64];
+                if (n_rows < 0)
+                    PyOS_snprintf(shape, sizeof shape, "%ld elements", (long)k->out_size[i]);
+                else
+                    shape_text(shape, sizeof shape, n_rows, k->out_nd[i], k->out_dims[i]);
+                PyOS_snprintf(msg, sizeof msg, "expected a writeable, aligned, C-contiguous float64 array of %s%s in "
+                              "native byte order", n_rows < 0 ? "" : "shape ", shape);
                 argument_error(k, "%U(out=%U)", k->n_in + i, msg);
                 goto fail;
             }
+            for (m = 0; m < k->n_in + i; m++) {
+                npy_intp size = m < k->n_in ? k->in_size[m] * (rows[m] >= 0 ? rows[m] : 1)
+                                            : PyArray_SIZE((PyArrayObject *)outs[m - k->n_in]);
+                if (overlap((double *)PyArray_DATA(a), PyArray_SIZE(a), ptr[m], size)) {
+                    char msg[96];
+                    PyOS_snprintf(msg, sizeof msg, "shares memory with %s%s: outputs must not overlap the inputs "
+                                  "or each other", m < k->n_in ? "" : "out=",
+                                  PyUnicode_AsUTF8(PyTuple_GET_ITEM(k->arg_names, m)));
+                    argument_error(k, "%U(out=%U)", k->n_in + i, msg);
+                    goto fail;
+                }
+            }
             Py_INCREF(o);
         } else {
-            o = PyArray_SimpleNew(k->out_nd[i], k->out_dims[i], NPY_DOUBLE);
+            o = PyArray_SimpleNew(nd, (npy_intp *)dims, NPY_DOUBLE);
             if (!o)
                 goto fail;
         }
@@ -215,15 +430,20 @@ static PyObject *kernel_call(PyObject *self, PyObject *const *args, size_t nargs
         n_new++;
         ptr[k->n_in + i] = (double *)PyArray_DATA((PyArrayObject *)o);
     }
-    switch (k->n_in + k->n_out) {
-    case 2: ((k2)k->fn)(ptr[0], ptr[1]); break;
-    case 3: ((k3)k->fn)(ptr[0], ptr[1], ptr[2]); break;
-    case 4: ((k4)k->fn)(ptr[0], ptr[1], ptr[2], ptr[3]); break;
-    case 5: ((k5)k->fn)(ptr[0], ptr[1], ptr[2], ptr[3], ptr[4]); break;
-    case 6: ((k6)k->fn)(ptr[0], ptr[1], ptr[2], ptr[3], ptr[4], ptr[5]); break;
-    case 7: ((k7)k->fn)(ptr[0], ptr[1], ptr[2], ptr[3], ptr[4], ptr[5], ptr[6]); break;
-    case 8: ((k8)k->fn)(ptr[0], ptr[1], ptr[2], ptr[3], ptr[4], ptr[5], ptr[6], ptr[7]); break;
-    default: PyErr_SetString(PyExc_RuntimeError, "unsupported kernel arity"); goto fail;
+    if (n_rows < 0) {
+        call_kernel(k->fn, k->n_in + k->n_out, ptr);
+    } else {
+        Rows job;
+        job.fn = k->fn;
+        job.arity = k->n_in + k->n_out;
+        job.first = 0;
+        job.end = n_rows;
+        for (i = 0; i < job.arity; i++) {
+            job.base[i] = ptr[i];
+            job.step[i] = i < k->n_in ? (rows[i] >= 0 ? k->in_size[i] : 0) : k->out_size[i - k->n_in];
+        }
+        if (run_batch(&job, workers) < 0)
+            goto fail;
     }
     if (k->n_out == 1) {
         result = outs[0];
@@ -256,7 +476,8 @@ static PyObject *kernel_new(PyTypeObject *type, PyObject *args, PyObject *kw)
                           &in_sizes, &PyTuple_Type, &out_shapes, &PyTuple_Type, &defaults, &error, &doc,
                           &text_signature))
         return NULL;
-    if (PyTuple_GET_SIZE(in_sizes) + PyTuple_GET_SIZE(out_shapes) > MAX_ARGS ||
+    if (PyTuple_GET_SIZE(in_sizes) < 1 || PyTuple_GET_SIZE(out_shapes) < 1 ||
+        PyTuple_GET_SIZE(in_sizes) + PyTuple_GET_SIZE(out_shapes) > MAX_ARGS ||
         PyTuple_GET_SIZE(defaults) != PyTuple_GET_SIZE(in_sizes) ||
         PyTuple_GET_SIZE(names) != PyTuple_GET_SIZE(in_sizes) + PyTuple_GET_SIZE(out_shapes)) {
         PyErr_SetString(PyExc_ValueError, "bad kernel description");
@@ -272,7 +493,7 @@ static PyObject *kernel_new(PyTypeObject *type, PyObject *args, PyObject *kw)
     if (!k)
         return NULL;
     k->vectorcall = kernel_call;
-    k->fn = (void *)(uintptr_t)addr;
+    k->fn = (kfn)(uintptr_t)addr;
     k->n_in = (int)PyTuple_GET_SIZE(in_sizes);
     k->n_out = (int)PyTuple_GET_SIZE(out_shapes);
     for (i = 0; i < k->n_in; i++)
@@ -293,7 +514,8 @@ static PyObject *kernel_new(PyTypeObject *type, PyObject *args, PyObject *kw)
     }
     k->arg_names = PyTuple_New(PyTuple_GET_SIZE(names));
     k->out_name = PyUnicode_InternFromString("out");
-    if (!k->arg_names || !k->out_name) {
+    k->workers_name = PyUnicode_InternFromString("workers");
+    if (!k->arg_names || !k->out_name || !k->workers_name) {
         Py_DECREF(k);
         return NULL;
     }
@@ -329,6 +551,7 @@ static void kernel_dealloc(Kernel *k)
     Py_XDECREF(k->qualname);
     Py_XDECREF(k->arg_names);
     Py_XDECREF(k->out_name);
+    Py_XDECREF(k->workers_name);
     Py_XDECREF(k->defaults);
     Py_XDECREF(k->error);
     Py_XDECREF(k->doc);

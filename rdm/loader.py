@@ -4,10 +4,13 @@ numpy-facing methods.
 Every method takes array-likes of ints or floats (positionally or by keyword), checks their shapes,
 and returns new float64 arrays. Callers in a loop can pass preallocated C-contiguous float64 arrays
 with ``out=`` (a tuple when there are several outputs): nothing is allocated or copied then (the
-zero-copy fast path). The methods are `rdm/fastcall.c` objects calling the C functions of the cffi
-extension through their addresses (one vectorcall, inputs read in place); `Robot.lib` / `Robot.ffi`
-expose the raw cffi functions. A function the generator refused for a robot (manifest "refused") is
-an attribute that raises the recorded reason when called.
+zero-copy fast path). Batches: any input given as an (N, size) stack makes the call N rows looped in
+C (the other inputs stacks of the same N rows, or single vectors used by every row), every output
+stacked (N, ...) (out= of exactly that shape), each row bit for bit the single call's; ``workers=``
+splits the rows over that many threads (the GIL released). The methods are `rdm/fastcall.c` objects
+calling the C functions of the cffi extension through their addresses (one vectorcall, inputs read in
+place); `Robot.lib` / `Robot.ffi` expose the raw cffi functions. A function the generator refused
+for a robot (manifest "refused") is an attribute that raises the recorded reason when called.
 """
 from __future__ import annotations
 
@@ -83,7 +86,9 @@ def _doc(spec, n: int, p: int | None = None) -> str:
         returns = "Returns a tuple of new float64 arrays:"
         out = "a tuple of preallocated C-contiguous float64 arrays of these shapes"
     return "\n".join([spec.doc, f"Thesis: {spec.thesis}.", "", "Arguments (ints or floats):", *ins, "",
-                      returns, *outs, "", f"out= takes {out} to fill and return instead."])
+                      returns, *outs, "", f"out= takes {out} to fill and return instead.", "",
+                      "Batch: inputs stacked (N, size) (or single, used by every row) give outputs stacked",
+                      "(N, ...), looped in C; workers=k splits the rows over k threads (default 1)."])
 
 
 class BaseParameters:
