@@ -576,8 +576,18 @@ def plot(R, path: Path):
     return path
 
 
+def batch_section(R):
+    from .batch import section
+    return section(R)
+
+
 def sweep_section(R):
     from .sweep import section
+    return section(R)
+
+
+def derivatives_section(R):
+    from .derivatives import section
     return section(R)
 
 
@@ -587,8 +597,9 @@ def write(R: dict, out_dir: Path = BENCH) -> Path:
              "Written by `make bench` (`python -m bench.run`); every number below was measured in the run "
              "described under Machine. Reproduce with `make bench` (the Pinocchio comparison program compiles "
              "once, a few minutes, and is cached in `bench/build/`).", ""]
-    for sec in (machine_section, ops_section, timing_section, levels_section, python_section, context_section,
-                pairs_section, avoidance_section, regressor_section, sweep_section, scale_section, runtime_section):
+    for sec in (machine_section, ops_section, timing_section, levels_section, python_section, batch_section,
+                context_section,
+                pairs_section, avoidance_section, regressor_section, derivatives_section, sweep_section, scale_section, runtime_section):
         lines += sec(R)
     md = out_dir / "REPORT.md"
     md.write_text("\n".join(lines).rstrip() + "\n")
