@@ -38,6 +38,7 @@ KEEP_BUILDS = 6
 MAX_DOF = 50
 _DERIVE_S_30 = {"casadi": 3.8, "sympy": 35.0}      # bench/REPORT.md's scale study, n = 30
 _COMPILE_S_30 = 36.3
+SOLVES_M = ("forward_dynamics", "forward_dynamics_derivatives")   # refused where M(q) is singular
 REQUIRED = ("robot", "dof", "backend", "level", "module", "extension", "build_key", "functions")
 
 
@@ -97,9 +98,9 @@ def generate(model: RobotModel, backend: str = "casadi", out: Path = DEFAULT_OUT
     replaced. `functions` limits the build to some of the API (benchmarks); such a build is keyed
     apart from the full one, as is each optimisation `level` (rdm.derive.chain.LEVELS). A robot of
     more than MAX_DOF joints is refused unless `force`. `regressor_friction` adds the 2n friction columns
-    FV, FC to the regressor (keyed apart). If M(q) is singular (rdm.checks.singular_joints)
-    forward_dynamics is omitted and manifest["refused"] gives the reason. `source` (the description's
-    path) names the description in errors; only its base name reaches the C."""
+    FV, FC to the regressor (keyed apart). If M(q) is singular (rdm.checks.singular_joints) the
+    functions that solve with M (SOLVES_M) are omitted and manifest["refused"] gives the reason.
+    `source` (the description's path) names the description in errors; only its base name reaches the C."""
     if level not in LEVELS:
         raise RdmInputError("level", f"must be one of {', '.join(map(str, LEVELS))}, got {level!r}")
     get_backend(backend)            # fail early on an unknown back-end
@@ -143,12 +144,12 @@ def _generate(model, backend, out, quiet, source, functions, level, estimate, re
     if regressor_friction:
         specs = [REGRESSOR_FRICTION if s.name == "regressor" else s for s in specs]
     refused = {}
-    if any(s.name == "forward_dynamics" for s in specs):
+    if any(s.name in SOLVES_M for s in specs):
         singular = singular_reasons(model)
         if singular:
             reasons = "; ".join(f"{', '.join(names)}: {why}" for why, names in singular.items())
-            refused["forward_dynamics"] = f"M(q) is singular ({reasons})"
-            specs = [s for s in specs if s.name != "forward_dynamics"]
+            refused.update({s.name: f"M(q) is singular ({reasons})" for s in specs if s.name in SOLVES_M})
+            specs = [s for s in specs if s.name not in SOLVES_M]
     ch = chain(model, level)
     t = time.perf_counter()
     theta = next((_theta(s.parameters(ch), model) for s in specs if s.per_parameter), None)

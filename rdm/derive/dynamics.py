@@ -60,6 +60,12 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
     return tau
 
 
+def inverse_dynamics(ch: Chain, B, q, qd, qdd, wrench):
+    """InvDyn (5.2.12): Newton-Euler's joint forces plus the rotor armature's Ia_i qdd_i."""
+    tau = rnea(ch, B, JointTrig(ch, B, q), qd=qd, qdd=qdd, wrench=wrench)
+    return [add(t, mul(jt.armature, a)) for t, jt, a in zip(tau, ch.joints, qdd)]
+
+
 def mass_matrix(ch: Chain, B, trig: JointTrig):
     """Composite-rigid-body algorithm (the thesis' inertia matrix, Table A-2; Featherstone, Rigid Body
     Dynamics Algorithms, 2008, 6.2) on the level's link parameters: composite
@@ -131,7 +137,12 @@ def gravity(ch: Chain, B, trig: JointTrig):
 def cholesky_solve(B, M, b):
     """Solve M x = b for symmetric positive-definite M by LDL^T, no square roots (the thesis'
     Cholesky solve, 5.2.6-5.2.7; Golub & Van Loan, Matrix Computations, 4.1)."""
-    n = len(b)
+    return ldl_solve(B, *ldl(B, M), b)
+
+
+def ldl(B, M):
+    """(L, 1 / D) of M = L D L^T, L unit lower triangular (5.2.6)."""
+    n = len(M)
     L = [[0.0] * n for _ in range(n)]
     D = [0.0] * n
     Dinv = [0.0] * n
@@ -140,6 +151,12 @@ def cholesky_solve(B, M, b):
         Dinv[j] = B.var(1.0 / D[j]) if not isinstance(D[j], float) else 1.0 / D[j]
         for i in range(j + 1, n):
             L[i][j] = B.var(mul(sub(M[i][j], add(*[mul(mul(L[i][k], L[j][k]), D[k]) for k in range(j)])), Dinv[j]))
+    return L, Dinv
+
+
+def ldl_solve(B, L, Dinv, b):
+    """x of L D L^T x = b: forward substitution, the scaling by 1 / D, back substitution (5.2.7)."""
+    n = len(b)
     y = [0.0] * n
     for i in range(n):
         y[i] = B.var(sub(b[i], add(*[mul(L[i][k], y[k]) for k in range(i)])))

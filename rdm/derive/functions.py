@@ -10,7 +10,8 @@ from .. import ir
 from .algebra import add, mul, var_vec, vsub
 from .chain import Chain
 from .coriolis import coriolis_matrix
-from .dynamics import cholesky_solve, gravity, mass_matrix, rnea
+from .derivatives import forward_dynamics_derivatives, inverse_dynamics_derivatives
+from .dynamics import cholesky_solve, gravity, inverse_dynamics, mass_matrix, rnea
 from .kinematics import JointTrig, frames, jacobian_columns, link_frames, link_motion
 from .levels import steps
 from .orientation import angle_axis_rates
@@ -64,7 +65,8 @@ def _qd(n):
 
 
 def _wrench():
-    return _vec("wrench", 6, "F = [f; n] exerted by the robot on the environment at the tool point, base axes")
+    return _vec("wrench", 6, "F = [f; n] exerted by the robot on the environment at the tool point, world axes (frame {0}'s "
+                "unless the robot is mounted)")
 
 
 def _flat(rows):
@@ -125,10 +127,6 @@ def d_link_kinematics(ch, B, q, qd):
     return [_flat(o), _flat(_flat(r) for r in R), _flat(w), _flat(v), _flat(wd), _flat(a)]
 
 
-def _armature(ch, tau, qdd):
-    return [add(t, mul(jt.armature, a)) for t, jt, a in zip(tau, ch.joints, qdd)]
-
-
 def d_mass(ch, B, q):
     return [_flat(mass_matrix(ch, B, JointTrig(ch, B, q)))]
 
@@ -150,8 +148,7 @@ def d_bias(ch, B, q, qd, w):
 
 
 def d_invdyn(ch, B, q, qd, qdd, w):
-    tau = rnea(ch, B, JointTrig(ch, B, q), qd=qd, qdd=qdd, wrench=w)
-    return [_armature(ch, tau, qdd)]
+    return [inverse_dynamics(ch, B, q, qd, qdd, w)]
 
 
 def d_fwddyn(ch, B, q, qd, tau, w):
@@ -252,6 +249,21 @@ SPECS = [
                                                                 _wrench()],
          lambda n: [_vec("qdd", n, "joint accelerations")], d_fwddyn,
          "qdd = M^-1 (tau - C qd - G - J^T F), LDL^T solve of the generated M."),
+    Spec("inverse_dynamics_derivatives", "InvDyn, 5.2.12-5.2.14, differentiated",
+         lambda n: [_q(n), _qd(n), _vec("qdd", n, "joint accelerations"), _wrench()],
+         lambda n: [Port("dtau_dq", (n, n), "n x n d tau / d q, row-major (row i: tau_i)"),
+                    Port("dtau_dqd", (n, n), "n x n d tau / d qd, row-major")],
+         lambda ch, B, *xs: inverse_dynamics_derivatives(ch, B, *xs),
+         "Partial derivatives of inverse_dynamics with respect to q and qd (F held in world axes); "
+         "d tau / d qdd is M (mass_matrix). Forward-mode differentiation of the Newton-Euler derivation."),
+    Spec("forward_dynamics_derivatives", "5.2.12 solved for qdd, differentiated",
+         lambda n: [_q(n), _qd(n), _vec("tau", n, "joint torques"), _wrench()],
+         lambda n: [Port("dqdd_dq", (n, n), "n x n d qdd / d q, row-major (row i: qdd_i)"),
+                    Port("dqdd_dqd", (n, n), "n x n d qdd / d qd, row-major"),
+                    Port("dqdd_dtau", (n, n), "n x n d qdd / d tau = M^-1, row-major")],
+         lambda ch, B, *xs: forward_dynamics_derivatives(ch, B, *xs),
+         "Partial derivatives of forward_dynamics: at qdd = FD(q, qd, tau, F), d qdd / d x = -M^-1 d tau / d x "
+         "(x = q, qd; F held in world axes) and d qdd / d tau = M^-1, by one LDL^T of M."),
     _regressor_spec(False),
     Spec("angle_axis_rates", "ddAA2alpha, Appendix C (C.3-C.22)",
          lambda n: [_vec("K", 3, "angle-axis vector k theta"), _vec("Kd", 3, "its first derivative"),

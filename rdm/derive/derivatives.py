@@ -1,0 +1,130 @@
+"""Derivatives of the dynamics by forward-mode differentiation of the derivation itself.
+
+`Tangents` wraps a back-end so that every scalar of a derivation is a `Dual`: its value on the
+back-end and its partial derivatives with respect to chosen inputs, {direction: value} with the
+exact zeros left out (a joint's angle reaches only the links beyond it, so most entries never exist).
+The derivation code is the one the value uses (rnea of dynamics.py, with its levels), run once; each
+operation forms its value and, by the chain rule, the partials of its operands (Griewank & Walther,
+"Evaluating Derivatives", 2nd ed., 2008, ch. 3, the tangent mode). The back-end then sees ordinary
+expressions, and its CSE and the IR optimisation (rdm.ir) apply to them as to every kernel, so one
+code path serves casadi, sympy and the numeric reference.
+
+inverse_dynamics_derivatives: d tau / d q and d tau / d qd of InvDyn (5.2.12-5.2.14), d tau / d qdd
+being M (mass_matrix). forward_dynamics_derivatives: at qdd = FD(q, qd, tau, F) (5.2.12 solved for
+qdd), d qdd / d x = -M^-1 d tau / d x for x = q, qd (differentiating tau(q, qd, qdd(q, qd, tau)) = tau),
+and d qdd / d tau = M^-1, all by the one LDL^T factorisation of M (5.2.6-5.2.7).
+
+Chosen over the recursive derivatives of Carpentier & Mansard ("Analytical derivatives of rigid body
+dynamics algorithms", RSS 2018) by effort, the measured op counts are in bench/REPORT.md.
+"""
+from __future__ import annotations
+
+from .algebra import add, mul, neg, var_vec, vsub
+from .dynamics import inverse_dynamics, ldl, ldl_solve, mass_matrix, rnea
+from .kinematics import JointTrig
+
+
+class Dual:
+    """A scalar and its partials {direction: value} (absent = exactly 0), on the wrapped back-end."""
+    __slots__ = ("v", "d")
+
+    def __init__(self, v, d):
+        self.v, self.d = v, d
+
+    @staticmethod
+    def of(x) -> "Dual":
+        return x if isinstance(x, Dual) else Dual(x, {})
+
+    def __add__(self, o):
+        o = Dual.of(o)
+        d = dict(self.d)
+        for k, t in o.d.items():
+            d[k] = add(d[k], t) if k in d else t
+        return Dual(add(self.v, o.v), d)
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return Dual(neg(self.v), {k: neg(t) for k, t in self.d.items()})
+
+    def __sub__(self, o):
+        return self + (-Dual.of(o))
+
+    def __rsub__(self, o):
+        return Dual.of(o) - self
+
+    def __mul__(self, o):
+        o = Dual.of(o)
+        d = {k: mul(t, o.v) for k, t in self.d.items()}
+        for k, t in o.d.items():
+            d[k] = add(d[k], mul(self.v, t)) if k in d else mul(self.v, t)
+        return Dual(mul(self.v, o.v), d)
+
+    __rmul__ = __mul__
+
+    def __rtruediv__(self, o):      # o / self, o a number: the LDL^T's 1 / D_j
+        inv = 1.0 / self.v
+        return Dual(mul(o, inv), {k: neg(mul(mul(t, mul(inv, inv)), o)) for k, t in self.d.items()})
+
+
+class Tangents:
+    """A back-end whose scalars are `Dual`s over back-end `B` (the calls a dynamics derivation makes)."""
+
+    def __init__(self, B):
+        self.B = B
+
+    def seed(self, xs, first: int) -> list:
+        """Inputs xs as Duals, element i the direction first + i."""
+        return [Dual(x, {first + i: 1.0}) for i, x in enumerate(xs)]
+
+    @staticmethod
+    def const(xs) -> list:
+        return [Dual(x, {}) for x in xs]
+
+    def var(self, x):
+        if not isinstance(x, Dual):
+            return x
+        B = self.B
+        return Dual(B.var(x.v), {k: B.var(t) for k, t in x.d.items()})
+
+    def sin(self, x):
+        B = self.B
+        c = B.var(B.cos(x.v))
+        return Dual(B.var(B.sin(x.v)), {k: mul(c, t) for k, t in x.d.items()})
+
+    def cos(self, x):
+        B = self.B
+        s = B.var(B.sin(x.v))
+        return Dual(B.var(B.cos(x.v)), {k: neg(mul(s, t)) for k, t in x.d.items()})
+
+
+def _partials(ys, directions) -> list:
+    """Rows y, columns the directions: [[d y_i / d x_k]]."""
+    return [[Dual.of(y).d.get(k, 0.0) for k in directions] for y in ys]
+
+
+def invdyn_partials(ch, B, q, qd, qdd, w):
+    """(d tau / d q, d tau / d qd) of InvDyn at (q, qd, qdd, w), n x n lists."""
+    n = ch.n
+    T = Tangents(B)
+    tau = inverse_dynamics(ch, T, T.seed(q, 0), T.seed(qd, n), T.const(qdd), T.const(w))
+    return _partials(tau, range(n)), _partials(tau, range(n, 2 * n))
+
+
+def inverse_dynamics_derivatives(ch, B, q, qd, qdd, w):
+    return [[x for row in P for x in row] for P in invdyn_partials(ch, B, q, qd, qdd, w)]
+
+
+def forward_dynamics_derivatives(ch, B, q, qd, tau, w):
+    n = ch.n
+    trig = JointTrig(ch, B, q)
+    L, Dinv = ldl(B, mass_matrix(ch, B, trig))
+    h = rnea(ch, B, trig, qd=qd, wrench=w)
+    qdd = ldl_solve(B, L, Dinv, var_vec(B, vsub(tau, h)))
+    outs = []
+    for P in invdyn_partials(ch, B, q, qd, qdd, w):
+        cols = [ldl_solve(B, L, Dinv, [neg(P[i][k]) for i in range(n)]) for k in range(n)]
+        outs.append([cols[k][i] for i in range(n) for k in range(n)])
+    Minv = [ldl_solve(B, L, Dinv, [1.0 if i == k else 0.0 for i in range(n)]) for k in range(n)]
+    outs.append([Minv[k][i] for i in range(n) for k in range(n)])
+    return outs
