@@ -8,6 +8,7 @@ import yaml
 import rdm
 from rdm import urdf
 from rdm.errors import RdmInputError
+from rdm.model import parse
 from conftest import ROOT, robot_path
 
 
@@ -139,13 +140,11 @@ def test_workers_split_the_rows_without_changing_a_bit(red, fname):
 
 def test_refused_functions_still_refuse_a_batch(tmp_path):
     d = yaml.safe_load(robot_path("planar3").read_text())
-    d["name"] = "limp"                      # link 3 moves nothing: M(q) is singular
-    d["links"][2]["mass"] = 0
-    d["links"][2]["inertia"] = {k: 0 for k in d["links"][2]["inertia"]}
-    (tmp_path / "limp.yaml").write_text(yaml.safe_dump(d))
-    rob = rdm.load(tmp_path / "limp.yaml", out=tmp_path / "gen")
-    reason = rob.manifest["refused"]["forward_dynamics"]
+    d["links"][2].update(mass=0, inertia={k: 0 for k in d["links"][2]["inertia"]})    # link 3 moves nothing
+    rob = rdm.load(parse(dict(d, name="limp"), "limp.yaml"), out=tmp_path)            # M(q) is singular
     z = np.zeros((4, 3))
-    assert error_of(lambda: rob.forward_dynamics(z, z, z, workers=2)) == \
-        f"limp.forward_dynamics: refused at generation: {reason}"
+    assert "forward_dynamics" in rob.manifest["refused"]
+    for fname, reason in rob.manifest["refused"].items():
+        assert error_of(lambda: getattr(rob, fname)(z, z, z, workers=2)) == \
+            f"limp.{fname}: refused at generation: {reason}"
     assert rob.mass_matrix(z, workers=2).shape == (4, 3, 3)
