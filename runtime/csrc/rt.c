@@ -792,6 +792,8 @@ static double hole_depth(const rt_sim *s, int j, const double *qh, double *nh)
     double rc = s->ph_rc[j], rh = s->ph_rh, w = rc - rh, ux = 1.0, uy = 0.0, void_r, best = HUGE_VAL, c[2], nr = 0.0, nz = 1.0;
     const double P[5][2] = {{rc + 1.0, 0.0}, {rc, 0.0}, {rh, -w}, {rh, -s->ph_depth}, {0.0, -s->ph_depth}};
     int k;
+    nh[0] = nh[1] = 0.0;
+    nh[2] = 1.0;
     if (!(z < 0.0)) return 0.0;
     void_r = z >= -w ? rh + (z + w) : (z >= -s->ph_depth ? rh : -1.0);
     if (r < void_r) return 0.0;
