@@ -315,3 +315,17 @@ def test_bad_ch6_keys_are_one_line_errors_naming_the_field(tmp_path, section, fi
     with pytest.raises(RdmInputError) as e:
         load_scenario(path, 3)
     assert f": {field}: " in str(e.value) and "\n" not in str(e.value)
+
+
+def test_misoriented_decay_is_joint_friction_bound(red):
+    """H6-5's decay: without the joints' friction the moment falls below a quarter of its peak in the
+    rotation's own time, b theta / |N| (48 N m s/rad x 5 deg / ~1.2 N m = 3.5 s); with it (D.0: no
+    compensation) the wrists' stick-slip makes it at least twice as slow."""
+    from runtime.scenarios import ch6
+    cfg = load("ch6-misoriented", red).runs[0]
+    cfg.plant["friction"] = False
+    free, _ = ch6.plate(red, Simulation(red, cfg).run())
+    assert free["torque_below_25pct_after_s"] < 48 * np.radians(5.0) / 1.2
+    cfg = load("ch6-misoriented", red).runs[0]
+    stuck, _ = ch6.plate(red, Simulation(red, cfg).run())
+    assert stuck["torque_below_25pct_after_s"] > 2 * free["torque_below_25pct_after_s"]

@@ -4,7 +4,10 @@
 # the plant's contact: its four corners (environment.surface.points, tool axes), each a spring of
 # 2500 N/m (the four: the thesis' conservative k_e = 10^4 N/m, D.3) with mu 0.25 against the plane,
 # their moments about the tool point in the wrench (rt_contact_wrench). Torque-controlled rotations
-# (desired 0) let the plate align with the real surface: the torques decay, the 20 N stays.
+# (desired 0) let the plate align with the real surface: the torques decay, the 20 N stays. Measured:
+# the peak 1.27 N m, 2.4 s after contact, below half 9.9 s after it and a quarter after 11.0 s (the
+# rotation's own pace b theta / |N| ~ 48 x 0.09 rad / 1.2 N m = 3.5 s; the wrists' uncompensated stick-slip
+# (Table B-5) the rest: without joint friction 2.9 s and 3.4 s).
 # The Chapter 6 controller (D.0): modified AHIC, kp 400, kv 40, no friction compensation, 7.81 Hz JR3.
 scenario: ch6-misoriented
 description: H6-5, 20 N with a rigid plate on a surface 5 deg off about each axis, rotations torque-controlled at 0
