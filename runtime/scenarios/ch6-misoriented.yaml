@@ -8,7 +8,10 @@
 # the peak 1.27 N m, 2.4 s after contact, below half 9.9 s after it and a quarter after 11.0 s (the
 # rotation's own pace b theta / |N| ~ 48 x 0.09 rad / 1.2 N m = 3.5 s; the wrists' uncompensated stick-slip
 # (Table B-5) the rest: without joint friction 2.9 s and 3.4 s).
-# The Chapter 6 controller (D.0): modified AHIC, kp 400, kv 40, no friction compensation, 7.81 Hz JR3.
+# The Chapter 6 controller (D.0): modified AHIC, kp 400, kv 40, no friction compensation, 7.81 Hz JR3;
+# at 1 kHz: the rotations' torque impedance (b / m = 857 1/s) needs a period below 2 m / b = 2.3 ms for
+# the target's explicit integration (Table 5-2; at 200 Hz it diverges at first contact), and the
+# thesis' control law ran as fast as the SGI allowed, 1.4 ms on average (E.2.1).
 scenario: ch6-misoriented
 description: H6-5, 20 N with a rigid plate on a surface 5 deg off about each axis, rotations torque-controlled at 0
 task: ch6-misoriented.pptf
