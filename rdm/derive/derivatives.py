@@ -20,6 +20,7 @@ dynamics algorithms", RSS 2018) by effort, the measured op counts are in bench/R
 from __future__ import annotations
 
 from .algebra import add, mul, neg, var_vec, vsub
+from .coriolis import coriolis_matrix
 from .dynamics import inverse_dynamics, ldl, ldl_solve, mass_matrix, rnea
 from .kinematics import JointTrig
 
@@ -104,11 +105,14 @@ def _partials(ys, directions) -> list:
 
 
 def invdyn_partials(ch, B, q, qd, qdd, w):
-    """(d tau / d q, d tau / d qd) of InvDyn at (q, qd, qdd, w), n x n lists."""
+    """(d tau / d q, d tau / d qd) of InvDyn at (q, qd, qdd, w), n x n lists. d tau / d q by the
+    tangents of q; d tau / d qd = 2 C(q, qd), C the Christoffel matrix (coriolis.py): only C(q, qd) qd
+    depends on qd, and Gamma_ijk = Gamma_ikj gives d (C qd)_i / d qd_m = C_im + sum_j Gamma_ijm qd_j = 2 C_im."""
     n = ch.n
     T = Tangents(B)
-    tau = inverse_dynamics(ch, T, T.seed(q, 0), T.seed(qd, n), T.const(qdd), T.const(w))
-    return _partials(tau, range(n)), _partials(tau, range(n, 2 * n))
+    tau = inverse_dynamics(ch, T, T.seed(q, 0), T.const(qd), T.const(qdd), T.const(w))
+    C = coriolis_matrix(ch, B, JointTrig(ch, B, q), qd)
+    return _partials(tau, range(n)), [[mul(2.0, c) for c in row] for row in C]
 
 
 def inverse_dynamics_derivatives(ch, B, q, qd, qdd, w):
