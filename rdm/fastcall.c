@@ -308,6 +308,7 @@ static PyObject *kernel_call(PyObject *self, PyObject *const *args, size_t nargs
     PyObject *outs[MAX_ARGS] = {0};
     double *ptr[MAX_ARGS];
     npy_intp rows[MAX_ARGS];            /* per input: -1 one vector, else the rows of an (N, size) stack */
+    npy_intp extent[MAX_ARGS];          /* per argument: the doubles it spans */
     npy_intp n_rows = -1;               /* -1: one call; else the batch's rows */
     PyObject *out = NULL, *workers_arg = NULL, *result = NULL;
     int i, m, n_new = 0, lead = -1;
@@ -378,6 +379,7 @@ static PyObject *kernel_call(PyObject *self, PyObject *const *args, size_t nargs
             goto fail;
         }
         ptr[i] = (double *)PyArray_DATA((PyArrayObject *)o);
+        extent[i] = rows[i] >= 0 ? rows[i] * k->in_size[i] : k->in_size[i];
     }
     for (i = 0; i < k->n_out; i++) {
         PyObject *o;
@@ -408,10 +410,9 @@ static PyObject *kernel_call(PyObject *self, PyObject *const *args, size_t nargs
                 argument_error(k, "%U(out=%U)", k->n_in + i, msg);
                 goto fail;
             }
+            extent[k->n_in + i] = n_rows >= 0 ? n_rows * k->out_size[i] : k->out_size[i];
             for (m = 0; m < k->n_in + i; m++) {
-                npy_intp size = m < k->n_in ? k->in_size[m] * (rows[m] >= 0 ? rows[m] : 1)
-                                            : PyArray_SIZE((PyArrayObject *)outs[m - k->n_in]);
-                if (overlap((double *)PyArray_DATA(a), PyArray_SIZE(a), ptr[m], size)) {
+                if (overlap((double *)PyArray_DATA(a), extent[k->n_in + i], ptr[m], extent[m])) {
                     char msg[96];
                     PyOS_snprintf(msg, sizeof msg, "shares memory with %s%s: outputs must not overlap the inputs "
                                   "or each other", m < k->n_in ? "" : "out=",
