@@ -3,7 +3,8 @@
 //
 //   pinocchio_bench MODEL check STATE        print rnea, crba, nle, g, aba, C, J, pose, J-dot q-dot, the
 //                                            joint torque regressor and the dynamic parameters it is
-//                                            over, at the state in STATE (lines: q, qd, qdd, tau)
+//                                            over, the RNEA and ABA derivatives, at the state in STATE
+//                                            (lines: q, qd, qdd, tau)
 //   pinocchio_bench MODEL time POOLDIR [repeats] [target_us] [function]
 //
 // MODEL (whitespace separated):
@@ -14,12 +15,14 @@
 //   tool R00 .. R22 px py pz                 (tool frame in the last joint frame)
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/regressor.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 
 #include <fstream>
 #include <iomanip>
@@ -149,6 +152,14 @@ int main(int argc, char **argv)
         for (int i = 0; i < n; ++i) pi.segment<10>(10 * i) = model.inertias[i + 1].toDynamicParameters();
         print("dynamic_parameters", pi.transpose());
         print("armature", model.armature.transpose());
+        pin::computeRNEADerivatives(model, data, q, v, a);
+        print("dtau_dq", data.dtau_dq);
+        print("dtau_dv", data.dtau_dv);
+        pin::computeABADerivatives(model, data, q, v, tau);
+        data.Minv.triangularView<Eigen::StrictlyLower>() = data.Minv.transpose().triangularView<Eigen::StrictlyLower>();
+        print("ddq_dq", data.ddq_dq);
+        print("ddq_dv", data.ddq_dv);
+        print("Minv", data.Minv);
         return 0;
     }
     if (mode != "time") fail("mode must be check or time");
@@ -186,5 +197,9 @@ int main(int argc, char **argv)
     BENCH("pinocchio", "computeCoriolisMatrix", pin::computeCoriolisMatrix(model, data, QK, VK), data.C(0, n - 1));
     BENCH("pinocchio", "computeJointTorqueRegressor", pin::computeJointTorqueRegressor(model, data, QK, VK, AK),
           data.jointTorqueRegressor(0, 10 * n - 1));
+    BENCH("pinocchio", "computeRNEADerivatives", pin::computeRNEADerivatives(model, data, QK, VK, AK),
+          data.dtau_dq(0, n - 1));
+    BENCH("pinocchio", "computeABADerivatives", pin::computeABADerivatives(model, data, QK, VK, TK),
+          data.ddq_dq(0, n - 1));
     return 0;
 }

@@ -27,6 +27,10 @@ NAMES = {  # rdm function -> (Pinocchio timing name, what it runs)
     "coriolis_matrix": ("computeCoriolisMatrix", "computeCoriolisMatrix(q, v)"),
     "regressor": ("computeJointTorqueRegressor", "computeJointTorqueRegressor(q, v, a): n x 10n over the "
                   "standard parameters, the RNEA's C (qd_r = qd), no armature"),
+    "inverse_dynamics_derivatives": ("computeRNEADerivatives", "computeRNEADerivatives(q, v, a): dtau/dq, "
+                                     "dtau/dv (and M)"),
+    "forward_dynamics_derivatives": ("computeABADerivatives", "computeABADerivatives(q, v, tau): dqdd/dq, "
+                                     "dqdd/dv, M^-1 (upper triangle)"),
 }
 
 
@@ -87,6 +91,13 @@ def check(exe: Path, model, model_file: Path, robot, seed: int = 5) -> dict:
             (out["regressor"].reshape(n, -1) @ out["dynamic_parameters"] + out["armature"] * qdd,
              robot.inverse_dynamics(q, qd, qdd)),
     }
+    if "inverse_dynamics_derivatives" in getattr(robot, "manifest", {}).get("functions", {}):
+        dq, dv = robot.inverse_dynamics_derivatives(q, qd, qdd)
+        pairs["computeRNEADerivatives vs inverse_dynamics_derivatives"] = (np.r_[out["dtau_dq"], out["dtau_dv"]],
+                                                                           np.r_[dq.ravel(), dv.ravel()])
+        dq, dv, dt = robot.forward_dynamics_derivatives(q, qd, tau)
+        pairs["computeABADerivatives vs forward_dynamics_derivatives"] = (
+            np.r_[out["ddq_dq"], out["ddq_dv"], out["Minv"]], np.r_[dq.ravel(), dv.ravel(), dt.ravel()])
     return {k: float(np.max(np.abs(x - y)) / max(1.0, float(np.max(np.abs(y))))) for k, (x, y) in pairs.items()}
 
 

@@ -586,6 +586,11 @@ def sweep_section(R):
     return section(R)
 
 
+def derivatives_section(R):
+    from .derivatives import section
+    return section(R)
+
+
 def write(R: dict, out_dir: Path = BENCH) -> Path:
     out_dir = Path(out_dir)
     lines = ["# rdm benchmark report", "",
@@ -594,7 +599,7 @@ def write(R: dict, out_dir: Path = BENCH) -> Path:
              "once, a few minutes, and is cached in `bench/build/`).", ""]
     for sec in (machine_section, ops_section, timing_section, levels_section, python_section, batch_section,
                 context_section,
-                pairs_section, avoidance_section, regressor_section, sweep_section, scale_section, runtime_section):
+                pairs_section, avoidance_section, regressor_section, derivatives_section, sweep_section, scale_section, runtime_section):
         lines += sec(R)
     md = out_dir / "REPORT.md"
     md.write_text("\n".join(lines).rstrip() + "\n")

@@ -13,12 +13,13 @@
   8. runtime.bench.measure() if that module exists
   9. pair distances against coal's C++ (bench/coal_cpp.py: per pair kind and one REDIESTRO
      collision-avoidance step) and the collision-avoidance step ca_time_step (bench/avoidance.py)
- 10. the regressor of every robot against Pinocchio's computeJointTorqueRegressor (bench/regressor.py)
+ 10. the regressor of every robot against Pinocchio's computeJointTorqueRegressor (bench/regressor.py), the
+     derivatives of the dynamics against computeRNEADerivatives / computeABADerivatives (bench/derivatives.py)
  11. rdm sweep's points per second on 1 and 2 Dask workers (bench/sweep.py)
  12. bench/REPORT.md and bench/scale.png (from bench/build/results.json)
 
 Options: --quick (few repeats, n = 3, 7 only: a smoke run), --no-scale, --no-pinocchio,
---only pairs,avoidance,regressor,sweep,batch (just those pieces, merged into bench/build/results.json and the report).
+--only pairs,avoidance,regressor,derivatives,sweep,batch (just those pieces, merged into bench/build/results.json and the report).
 """
 from __future__ import annotations
 
@@ -32,7 +33,7 @@ import time
 from pathlib import Path
 
 from . import avoidance, coal_cpp, geometry, harness, naive, pinmodel, pinocchio_cpp, pycall, regressor, report, scale
-from . import batch, sweep
+from . import batch, derivatives, sweep
 from .common import BUILD, ROOT, log, machine
 
 KEY_FUNCTIONS = ("inverse_dynamics", "mass_matrix", "bias_forces", "gravity", "coriolis", "pose_jacobian_jdot",
@@ -224,7 +225,8 @@ def main(argv=None) -> int:
             R["runtime"] = {"error": f"{type(e).__name__}: {e}"}
 
     # 9. collision avoidance: pair distances against coal, the CA step -------------------------------------
-    pieces(R, [p for p in PIECES if p != "regressor" or not a.no_pinocchio], repeats, target_us, rounds)
+    pieces(R, [p for p in PIECES if p not in ("regressor", "derivatives") or not a.no_pinocchio], repeats, target_us,
+           rounds)
 
     R["total_seconds"] = time.perf_counter() - t_start
     R["load_after"] = os.getloadavg()
@@ -234,7 +236,7 @@ def main(argv=None) -> int:
     return 0
 
 
-PIECES = ("avoidance", "pairs", "regressor", "sweep", "batch")   # in this order: the CA step's recorded run gives the pairs' REDIESTRO step
+PIECES = ("avoidance", "pairs", "regressor", "derivatives", "sweep", "batch")   # in this order: the CA step's recorded run gives the pairs' REDIESTRO step
 
 
 def pieces(R: dict, names, repeats: int, target_us: float, rounds: int):
@@ -266,6 +268,8 @@ def pieces(R: dict, names, repeats: int, target_us: float, rounds: int):
             R["batch"] = batch.measure(log=log)
         except Exception as e:  # noqa: BLE001  (another component: report, do not fail the benchmark)
             R["batch"] = {"error": f"{type(e).__name__}: {e}"}
+    if "derivatives" in names:
+        R["derivatives"] = derivatives.measure(repeats, target_us, rounds)
     if "regressor" in names:
         R["regressor"] = regressor.measure(repeats, target_us, rounds)
         for name, g in R["regressor"].items():     # the op-count table's row (the same derivation)
@@ -293,7 +297,7 @@ def only(names, repeats: int, target_us: float, rounds: int) -> int:
         log(f"merged {', '.join(names)} into {path.relative_to(ROOT)}; wrote {md.relative_to(ROOT)}")
     else:
         sys.stdout.write("\n".join(report.pairs_section(R) + report.avoidance_section(R)
-                                   + report.regressor_section(R) + report.batch_section(R)) + "\n")
+                                   + report.regressor_section(R) + report.derivatives_section(R) + report.batch_section(R)) + "\n")
     return 0
 
 

@@ -1,0 +1,100 @@
+"""The generated derivatives of the dynamics against Pinocchio's C++ computeRNEADerivatives /
+computeABADerivatives, every robot of robots/ (`python -m bench.run --only derivatives`, and part of a
+full run): op counts (casadi and sympy back-ends), derive and compile seconds of a derivatives-only
+build, ns per call of both on the same input pools (bench/harness.py, bench/timing.h), each side
+checked first.
+
+What each computes: rdm's `inverse_dynamics_derivatives(q, qd, qdd)` gives d tau / d q and d tau / d qd
+(n x n each); Pinocchio's computeRNEADerivatives(q, v, a) gives those and d tau / d a = M.
+rdm's `forward_dynamics_derivatives(q, qd, tau)` gives d qdd / d q, d qdd / d qd and M^-1;
+Pinocchio's computeABADerivatives(q, v, tau) the same (M^-1's upper triangle). Both sides at wrench 0.
+"""
+from __future__ import annotations
+
+import json
+import time
+
+from . import harness, pinmodel, pinocchio_cpp
+from .common import BUILD, ROOT, log
+
+FUNCTIONS = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives")
+PIN = {f: pinocchio_cpp.NAMES[f][0] for f in FUNCTIONS}
+TARGET = 3.0          # issue 11: Pinocchio / rdm >= 3x for both on REDIESTRO, in the same run
+
+
+def measure(repeats: int, target_us: float, rounds: int) -> dict:
+    """{robot: {...}} for every robot of robots/ (module docstring)."""
+    import rdm
+    from rdm import opcount
+    from rdm.derive.chain import chain
+    from rdm.derive.functions import BY_NAME, derive
+    from rdm.model import load_model
+    from rdm.symbolic import get_backend
+    from .run import combine, fresh_generate
+    pin_exe = pinocchio_cpp.Build().wait()
+    out = {}
+    for path in sorted((ROOT / "robots").glob("*.yaml")):
+        model = load_model(path)
+        log(f"derivatives: {model.name} (derivatives-only build, fresh; sympy op count; ns vs Pinocchio)")
+        d, wall = fresh_generate(model, BUILD / "gen-derivatives", str(path.relative_to(ROOT)), functions=list(FUNCTIONS))
+        man = json.loads((d / "manifest.json").read_text())
+        sympy_ops, sympy_s = {}, {}
+        for f in FUNCTIONS:
+            t = time.perf_counter()
+            sympy_ops[f] = opcount.count(derive(BY_NAME[f], chain(model), get_backend("sympy")))
+            sympy_s[f] = time.perf_counter() - t
+        full = rdm.load(path, out=BUILD / "gen")
+        exe = BUILD / "harness" / f"derivatives_{model.name}"
+        harness.build([harness.entry("rdm", f, man["functions"][f]["symbol"], man["functions"][f]["inputs"],
+                                     man["functions"][f]["outputs"]) for f in FUNCTIONS],
+                      [d / f"{model.name}.c"], exe, [d])
+        pools = harness.write_pools(model, BUILD / "pools" / model.name)
+        mfile = pinmodel.write(model, BUILD / "pinocchio" / f"{model.name}.txt")
+        chk = {k: v for k, v in pinocchio_cpp.check(pin_exe, model, mfile, full).items() if "Derivatives" in k}
+        if len(chk) != 2 or max(chk.values()) > 1e-8:
+            raise RuntimeError(f"{model.name}: derivatives check against Pinocchio failed: {chk}")
+        rs = []
+        for _ in range(rounds):
+            rs.append(harness.run(exe, pools, repeats, target_us))
+            rs.append(pinocchio_cpp.time_all(pin_exe, mfile, pools, repeats, target_us, ",".join(PIN.values())))
+        T = {f"{lab}:{name}": v for (lab, name), v in combine(rs).items()}
+        out[model.name] = {
+            "dof": model.dof, "ops": {f: man["functions"][f]["ops"] for f in FUNCTIONS}, "ops_sympy": sympy_ops,
+            "sympy_derive_seconds": sympy_s, "derive_seconds": {f: man["functions"][f]["derive_seconds"] for f in FUNCTIONS},
+            "compile_seconds": man["compile_seconds"], "wall_seconds": wall,
+            "c_bytes": (d / f"{model.name}.c").stat().st_size, "timing": T, "check_pinocchio": max(chk.values()),
+            "manifest_entries": {f: man["functions"][f] for f in FUNCTIONS},
+        }
+        for f in FUNCTIONS:
+            r, pn = T[f"rdm:{f}"]["ns"], T[f"pinocchio:{PIN[f]}"]["ns"]
+            log(f"derivatives {model.name} {f}: {man['functions'][f]['ops']['total']} ops, {r:.0f} ns; "
+                f"Pinocchio {pn:.0f} ns: ratio {pn / r:.2f}")
+    return out
+
+
+def section(R) -> list:
+    """bench/REPORT.md's derivatives section."""
+    from .report import _ns, _ops, _yes
+    G = R.get("derivatives")
+    if not G:
+        return []
+    out = ["## Derivatives of the dynamics against Pinocchio (issue 11)", "",
+           " ".join(__doc__.split("\n\n")[1].split()) + " Each robot's derivatives-only build is generated fresh "
+           "(casadi, default level); ns as in the speed table (same loop, same pools, best of the rounds).", "",
+           "| robot | n | function | ops casadi | ops sympy | derive s | rdm ns | Pinocchio | Pinocchio ns "
+           "| Pinocchio / rdm | target | met? |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    robots = [k for k in G if k != "measured_at"]
+    for name in robots:
+        g = G[name]
+        for f in FUNCTIONS:
+            r, pn = g["timing"][f"rdm:{f}"]["ns"], g["timing"][f"pinocchio:{PIN[f]}"]["ns"]
+            target = name == "rediestro"
+            out.append(f"| {name} | {g['dof']} | `{f}` | {_ops(g['ops'][f])} | {_ops(g['ops_sympy'][f])} | "
+                       f"{g['derive_seconds'][f]:.2f} | {_ns(r)} | `{PIN[f]}` | {_ns(pn)} | **{pn / r:.2f}×** | "
+                       + (f"≥ {TARGET:g}× | {_yes(pn / r >= TARGET)} |" if target else "— | — |"))
+    worst = max(G[k]["check_pinocchio"] for k in robots)
+    compile_s = ", ".join(f"{k} {G[k]['compile_seconds']:.2f} s" for k in robots)
+    out += ["", "Checked before timing: both functions against Pinocchio's at a random state, worst relative "
+            f"error {worst:.1e}" + (f" (measured {G['measured_at']})" if G.get("measured_at") else "")
+            + f". gcc on each derivatives-only module (the cffi build): {compile_s}.", ""]
+    return out
