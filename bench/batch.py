@@ -28,7 +28,8 @@ def _per_row_ns(f, rows: int) -> float:
     return (time.perf_counter() - t) / rows * 1e9
 
 
-def measure(repeats: int = 15, robot=None, log=print) -> dict:
+def measure(repeats: int = 15, robot=None, rows: int = ROWS, log=print) -> dict:
+    """The module docstring's measurement (REDIESTRO unless `robot`), checked against pin.rnea first."""
     import pinocchio as pin
 
     import rdm
@@ -36,11 +37,11 @@ def measure(repeats: int = 15, robot=None, log=print) -> dict:
     robot = robot if robot is not None else rdm.load("rediestro")
     f, n = robot.inverse_dynamics, robot.n
     rng = np.random.default_rng(11)
-    Q, QD, QDD = (rng.uniform(-1.5, 1.5, (ROWS, n)) for _ in range(3))
-    T = np.empty((ROWS, n))
+    Q, QD, QDD = (rng.uniform(-1.5, 1.5, (rows, n)) for _ in range(3))
+    T = np.empty((rows, n))
     pm, _ = pinmodel.pin_model(robot.model)
     pd = pm.createData()
-    want = np.array([pin.rnea(pm, pd, Q[i], QD[i], QDD[i]) for i in range(ROWS)])
+    want = np.array([pin.rnea(pm, pd, Q[i], QD[i], QDD[i]) for i in range(rows)])
     got = f(Q, QD, QDD)
     err = float(np.max(np.abs(got - want) / np.maximum(1.0, np.abs(want))))
     if err > 1e-9:
@@ -50,32 +51,32 @@ def measure(repeats: int = 15, robot=None, log=print) -> dict:
     q, qd, qdd = Q[0].copy(), QD[0].copy(), QDD[0].copy()
 
     def call_loop():
-        for i in range(ROWS):
+        for i in range(rows):
             f(Q[i], QD[i], QDD[i])
 
     def pin_loop():
-        for i in range(ROWS):
+        for i in range(rows):
             pin.rnea(pm, pd, Q[i], QD[i], QDD[i])
 
     def single():
-        for _ in range(ROWS):
+        for _ in range(rows):
             f(q, qd, qdd)
 
-    rows = {"batch": lambda: f(Q, QD, QDD, out=T),
-            "batch_new": lambda: f(Q, QD, QDD),
-            "batch_2": lambda: f(Q, QD, QDD, out=T, workers=2),
-            "call_loop": call_loop, "single": single, "pin_loop": pin_loop}
+    calls = {"batch": lambda: f(Q, QD, QDD, out=T),
+             "batch_new": lambda: f(Q, QD, QDD),
+             "batch_2": lambda: f(Q, QD, QDD, out=T, workers=2),
+             "call_loop": call_loop, "single": single, "pin_loop": pin_loop}
     load_before = os.getloadavg()
-    log(f"batch: {ROWS}-row inverse_dynamics of {robot.name}, {repeats} interleaved repeats "
+    log(f"batch: {rows}-row inverse_dynamics of {robot.name}, {repeats} interleaved repeats "
         f"(load {load_before[0]:.2f})")
-    for g in rows.values():         # warm up
+    for g in calls.values():         # warm up
         g()
-    per = {k: [] for k in rows}
+    per = {k: [] for k in calls}
     for _ in range(repeats):
-        for k, g in rows.items():
-            per[k].append(_per_row_ns(g, ROWS))
+        for k, g in calls.items():
+            per[k].append(_per_row_ns(g, rows))
     out = {k: {"ns": min(v), "median": statistics.median(v)} for k, v in per.items()}
-    return {"robot": robot.name, "rows": ROWS, "repeats": repeats, "ns_per_row": out, "max_rel_diff_pin": err,
+    return {"robot": robot.name, "rows": rows, "repeats": repeats, "ns_per_row": out, "max_rel_diff_pin": err,
             "cpus": os.cpu_count(), "load_before": load_before, "load_after": os.getloadavg(),
             "ratio_call_loop": out["call_loop"]["ns"] / out["batch"]["ns"],
             "ratio_pin_loop": out["pin_loop"]["ns"] / out["batch"]["ns"],

@@ -148,3 +148,12 @@ def test_refused_functions_still_refuse_a_batch(tmp_path):
         assert error_of(lambda: getattr(rob, fname)(z, z, z, workers=2)) == \
             f"limp.{fname}: refused at generation: {reason}"
     assert rob.mass_matrix(z, workers=2).shape == (4, 3, 3)
+
+
+def test_bench_batch_measures_and_reports(casadi_robot):
+    """bench/batch.py end to end on a few rows (its check against pin.rnea included); no timing asserted."""
+    from bench import batch
+    B = batch.measure(repeats=1, robot=casadi_robot, rows=40, log=lambda msg: None)
+    assert B["max_rel_diff_pin"] < 1e-9 and set(B["ns_per_row"]) == set(batch.LABELS)
+    text = "\n".join(batch.section({"batch": B}))
+    assert f"40 rows of {casadi_robot.name}" in text and "| batch, workers=2: `f(Q, QD, QDD, out=T, workers=2)` |" in text
