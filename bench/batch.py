@@ -6,9 +6,11 @@ REDIESTRO, 10^4 random states (q, qd, qdd uniform in [-1.5, 1.5], zero wrench). 
 timed once per repeat, the rows interleaved over the repeats (a frequency drift or another process hits
 every row alike), and reported as the best repeat's wall time / rows (as the C harness keeps the best of
 its rounds: a repeat disturbed by the other work of a shared machine does not count), the median
-beside. The per-call loop indexes the stacks as a user's loop would (`f(Q[i], QD[i], QDD[i])`, views
-read in place); the single call on one prepared state is the Python-call row measured again in this
-run. The batch is checked against `pin.rnea` row by row before timing.
+beside. Every loop does the batch's job, the (N, n) torques from the (N, n) stacks, as a user's loop
+would: the per-call API's `T[i] = f(Q[i], QD[i], QDD[i])` (views read in place, a new array stored),
+its zero-copy form `f(Q[i], QD[i], QDD[i], w, out=T[i])`, and `T[i] = pin.rnea(...)`; the single call
+on one prepared state is the Python-call row measured again in this run. The batch is checked against
+`pin.rnea` row by row before timing.
 """
 from __future__ import annotations
 
@@ -48,15 +50,19 @@ def measure(repeats: int = 15, robot=None, rows: int = ROWS, log=print) -> dict:
         raise RuntimeError(f"the batch differs from pin.rnea by {err:.1e} (relative)")
     if not np.array_equal(f(Q, QD, QDD, workers=2), got):
         raise RuntimeError("the 2-worker batch differs from the 1-worker one")
-    q, qd, qdd = Q[0].copy(), QD[0].copy(), QDD[0].copy()
+    q, qd, qdd, w = Q[0].copy(), QD[0].copy(), QDD[0].copy(), np.zeros(6)
 
     def call_loop():
         for i in range(rows):
-            f(Q[i], QD[i], QDD[i])
+            T[i] = f(Q[i], QD[i], QDD[i])
+
+    def out_loop():
+        for i in range(rows):
+            f(Q[i], QD[i], QDD[i], w, out=T[i])
 
     def pin_loop():
         for i in range(rows):
-            pin.rnea(pm, pd, Q[i], QD[i], QDD[i])
+            T[i] = pin.rnea(pm, pd, Q[i], QD[i], QDD[i])
 
     def single():
         for _ in range(rows):
@@ -65,7 +71,7 @@ def measure(repeats: int = 15, robot=None, rows: int = ROWS, log=print) -> dict:
     calls = {"batch": lambda: f(Q, QD, QDD, out=T),
              "batch_new": lambda: f(Q, QD, QDD),
              "batch_2": lambda: f(Q, QD, QDD, out=T, workers=2),
-             "call_loop": call_loop, "single": single, "pin_loop": pin_loop}
+             "call_loop": call_loop, "out_loop": out_loop, "single": single, "pin_loop": pin_loop}
     load_before = os.getloadavg()
     log(f"batch: {rows}-row inverse_dynamics of {robot.name}, {repeats} interleaved repeats "
         f"(load {load_before[0]:.2f})")
@@ -79,6 +85,7 @@ def measure(repeats: int = 15, robot=None, rows: int = ROWS, log=print) -> dict:
     return {"robot": robot.name, "rows": rows, "repeats": repeats, "ns_per_row": out, "max_rel_diff_pin": err,
             "cpus": os.cpu_count(), "load_before": load_before, "load_after": os.getloadavg(),
             "ratio_call_loop": out["call_loop"]["ns"] / out["batch"]["ns"],
+            "ratio_out_loop": out["out_loop"]["ns"] / out["batch"]["ns"],
             "ratio_pin_loop": out["pin_loop"]["ns"] / out["batch"]["ns"],
             "scaling_2": out["batch"]["ns"] / out["batch_2"]["ns"]}
 
@@ -86,9 +93,10 @@ def measure(repeats: int = 15, robot=None, rows: int = ROWS, log=print) -> dict:
 LABELS = {"batch": "batch, workers=1: `f(Q, QD, QDD, out=T)`",
           "batch_new": "batch, workers=1, new output: `f(Q, QD, QDD)`",
           "batch_2": "batch, workers=2: `f(Q, QD, QDD, out=T, workers=2)`",
-          "call_loop": "per-call API in a loop: `for i: f(Q[i], QD[i], QDD[i])`",
+          "call_loop": "per-call API in a loop: `for i: T[i] = f(Q[i], QD[i], QDD[i])`",
+          "out_loop": "per-call API, zero-copy, in a loop: `for i: f(Q[i], QD[i], QDD[i], w, out=T[i])`",
           "single": "one call on a prepared state: `f(q, qd, qdd)`",
-          "pin_loop": "Pinocchio in a loop: `for i: pin.rnea(model, data, Q[i], QD[i], QDD[i])`"}
+          "pin_loop": "Pinocchio in a loop: `for i: T[i] = pin.rnea(model, data, Q[i], QD[i], QDD[i])`"}
 
 
 def section(R) -> list:
@@ -108,6 +116,11 @@ def section(R) -> list:
     from .report import _separately
     ok = "yes" if B["ratio_call_loop"] >= TARGET else "**no**"
     lines += ["", f"Per-row cost {B['ratio_call_loop']:.1f}× lower than the per-call API's loop (target ≥ {TARGET:.0f}×: "
-              f"{ok}), {B['ratio_pin_loop']:.1f}× lower than Pinocchio's Python loop; 2 workers "
-              f"{B['scaling_2']:.2f}× the rows per second of 1.{_separately(B)}", ""]
-    return lines
+              f"{ok}), {B['ratio_out_loop']:.1f}× lower than its zero-copy loop, {B['ratio_pin_loop']:.1f}× lower "
+              f"than Pinocchio's Python loop; 2 workers "
+              f"{B['scaling_2']:.2f}× the rows per second of 1.{_separately(B)}"]
+    kernel = R.get("timing", {}).get("rdm:inverse_dynamics", {}).get("ns")
+    if kernel:
+        lines[-1] += (f" A batch row costs the kernel's call and little else: the same kernel takes {kernel:.0f} ns in "
+                      f"the C harness, compiled at -O3 -march=native (the batch runs rdm's portable -O2 build).")
+    return lines + [""]
