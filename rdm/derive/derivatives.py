@@ -9,13 +9,19 @@ operation forms its value and, by the chain rule, the partials of its operands (
 expressions, and its CSE and the IR optimisation (rdm.ir) apply to them as to every kernel, so one
 code path serves casadi, sympy and the numeric reference.
 
-inverse_dynamics_derivatives: d tau / d q and d tau / d qd of InvDyn (5.2.12-5.2.14), d tau / d qdd
-being M (mass_matrix). forward_dynamics_derivatives: at qdd = FD(q, qd, tau, F) (5.2.12 solved for
-qdd), d qdd / d x = -M^-1 d tau / d x for x = q, qd (differentiating tau(q, qd, qdd(q, qd, tau)) = tau),
-and d qdd / d tau = M^-1, all by the one LDL^T factorisation of M (5.2.6-5.2.7).
+inverse_dynamics_derivatives: d tau / d q of InvDyn (5.2.12-5.2.14) by the tangents of q, d tau / d qd
+= 2 C(q, qd) (invdyn_partials), d tau / d qdd being M (mass_matrix). forward_dynamics_derivatives: at
+qdd = FD(q, qd, tau, F) (5.2.12 solved for qdd), d qdd / d x = -M^-1 d tau / d x for x = q, qd
+(differentiating tau(q, qd, qdd(q, qd, tau)) = tau) and d qdd / d tau = M^-1, all by the one LDL^T
+factorisation of M (5.2.6-5.2.7).
 
-Chosen over the recursive derivatives of Carpentier & Mansard ("Analytical derivatives of rigid body
-dynamics algorithms", RSS 2018) by effort, the measured op counts are in bench/REPORT.md.
+Choice, by op counts on REDIESTRO (casadi, after the IR optimisation): tangents of q and qd through
+Newton-Euler 8451 operations, casadi's own differentiation of the same graph 8400 (ca.jacobian,
+forward) and 8436 (reverse, a gradient per row); with d tau / d qd = 2 C instead of the qd tangents 7125
+(planar3 and stanford: 234 and 1721, their tangents alone 153 and 1671). The recursive derivatives of
+Carpentier & Mansard ("Analytical derivatives of rigid body dynamics algorithms", RSS 2018) were not
+written for the symbolic back-ends: their pair terms are 6-vector dot products of world-frame
+composites, a few thousand operations for n = 7 by our estimate, so not clearly fewer.
 """
 from __future__ import annotations
 
@@ -60,12 +66,6 @@ class Dual:
         for k, t in o.d.items():
             d[k] = add(d[k], mul(self.v, t)) if k in d else mul(self.v, t)
         return Dual(mul(self.v, o.v), d)
-
-    __rmul__ = __mul__
-
-    def __rtruediv__(self, o):      # o / self, o a number: the LDL^T's 1 / D_j
-        inv = 1.0 / self.v
-        return Dual(mul(o, inv), {k: neg(mul(mul(t, mul(inv, inv)), o)) for k, t in self.d.items()})
 
 
 class Tangents:
