@@ -45,6 +45,15 @@ def test_forward_dynamics_derivatives_are_the_differences_of_forward_dynamics(ro
         assert rel_err(dq, -dtau @ id_q) < 1e-10 and rel_err(dqd, -dtau @ id_qd) < 1e-10
 
 
+def test_stacked_states_give_each_row(casadi_robot):
+    """A batch of states (the loader's stacked call) gives each state's derivatives."""
+    states = _states(casadi_robot, 4)
+    Q, QD, QDD, F = (np.array(x) for x in zip(*states))
+    for got, want in zip(casadi_robot.forward_dynamics_derivatives(Q, QD, QDD, F),
+                         zip(*(casadi_robot.forward_dynamics_derivatives(*s) for s in states))):
+        assert np.array_equal(got, np.array(want))
+
+
 def test_against_pinocchio_rnea_and_aba_derivatives(robot):
     """Pinocchio's derivatives take the external force fixed in the last joint's frame (fext, on the
     robot: -F moved from the tool point to the joint origin); rdm's F is fixed in world axes at the tool

@@ -255,7 +255,8 @@ SPECS = [
                     Port("dtau_dqd", (n, n), "n x n d tau / d qd, row-major")],
          lambda ch, B, *xs: inverse_dynamics_derivatives(ch, B, *xs),
          "Partial derivatives of inverse_dynamics with respect to q and qd (F held in world axes); "
-         "d tau / d qdd is M (mass_matrix). Forward-mode differentiation of the Newton-Euler derivation."),
+         "d tau / d qdd is M (mass_matrix). d tau / d q by tangent-mode differentiation of the Newton-Euler "
+         "derivation, d tau / d qd = 2 C(q, qd) (the Christoffel matrix)."),
     Spec("forward_dynamics_derivatives", "5.2.12 solved for qdd, differentiated",
          lambda n: [_q(n), _qd(n), _vec("tau", n, "joint torques"), _wrench()],
          lambda n: [Port("dqdd_dq", (n, n), "n x n d qdd / d q, row-major (row i: qdd_i)"),
