@@ -11,6 +11,7 @@ compute_wall_time_s: scheduling, the points, persisting each). One point's cost:
 """
 from __future__ import annotations
 
+import os
 import statistics
 import tempfile
 import time
@@ -48,6 +49,7 @@ def measure(log=print) -> dict:
         assert rec["status"] == "done", rec
     out = {"points": POINTS, "scenario": "table5-3 (two variants, 13 s)", "serial_point_s": statistics.median(serial)}
     for n in (1, 2):
+        load = os.getloadavg()[0]
         client, cluster = local_client(n)
         try:
             with tempfile.TemporaryDirectory() as tmp:
@@ -58,10 +60,13 @@ def measure(log=print) -> dict:
             cluster.close()
         assert s["done"] == POINTS, s
         pps = POINTS / s["compute_wall_time_s"]
+        busy = s["point_wall_time_s"]["mean"] * POINTS / (n * s["compute_wall_time_s"])
         out[f"workers_{n}"] = {"points_per_s": pps, "compute_wall_time_s": s["compute_wall_time_s"],
-                               "point_median_s": s["point_wall_time_s"]["median"]}
+                               "point_median_s": s["point_wall_time_s"]["median"], "busy": busy,
+                               "load_before": load}
         log(f"sweep: {n} worker(s): {pps:.2f} points/s ({POINTS} points in {s['compute_wall_time_s']:.2f} s; "
-            f"median point {s['point_wall_time_s']['median'] * 1e3:.0f} ms in the worker)")
+            f"median point {s['point_wall_time_s']['median'] * 1e3:.0f} ms in the worker; workers busy "
+            f"{busy:.0%}; load {load:.2f} before)")
     out["speedup_2"] = out["workers_2"]["points_per_s"] / out["workers_1"]["points_per_s"]
     w1 = out["workers_1"]
     out["overhead_per_point_s"] = w1["compute_wall_time_s"] / POINTS - w1["point_median_s"]
@@ -80,10 +85,14 @@ def section(R) -> list:
     w1, w2 = S["workers_1"], S["workers_2"]
     return ["## Parameter studies (issue 12)", "",
             " ".join(__doc__.split("\n\n")[1].split()), "",
-            "| workers | points/s | wall s | median point ms |", "|---|---|---|---|",
-            f"| 1 | {w1['points_per_s']:.2f} | {w1['compute_wall_time_s']:.2f} | {w1['point_median_s'] * 1e3:.0f} |",
-            f"| 2 | {w2['points_per_s']:.2f} | {w2['compute_wall_time_s']:.2f} | {w2['point_median_s'] * 1e3:.0f} |",
+            "| workers | points/s | wall s | median point ms | workers busy | load before |",
+            "|---|---|---|---|---|---|",
+            *(f"| {n} | {w['points_per_s']:.2f} | {w['compute_wall_time_s']:.2f} | {w['point_median_s'] * 1e3:.0f} | "
+              f"{w['busy']:.0%} | {w['load_before']:.2f} |" for n, w in ((1, w1), (2, w2))),
             "",
+            "Workers busy: the points' own time over workers x wall time (what the engine leaves idle: "
+            "scheduling, results, persisting). A median point slower on 2 workers than on 1 means the machine "
+            "did not give both workers a core (other work on it).", "",
             f"Speed-up on 2 workers: **{S['speedup_2']:.2f}×** (aim ≥ {TARGET_SPEEDUP}×). One point in this "
             f"process without Dask: {S['serial_point_s'] * 1e3:.0f} ms; Dask's and the engine's cost per point on one "
             f"worker (wall per point less the point's own time): {S['overhead_per_point_s'] * 1e3:.1f} ms.", ""]
