@@ -87,8 +87,9 @@ def section(R) -> list:
             " ".join(__doc__.split("\n\n")[1].split()), "",
             "| workers | points/s | wall s | median point ms | workers busy | load before |",
             "|---|---|---|---|---|---|",
-            *(f"| {n} | {w['points_per_s']:.2f} | {w['compute_wall_time_s']:.2f} | {w['point_median_s'] * 1e3:.0f} | "
-              f"{w['busy']:.0%} | {w['load_before']:.2f} |" for n, w in ((1, w1), (2, w2))),
+            *(f"| {n} | {w['points_per_s']:.2f} | {w['compute_wall_time_s']:.2f} | "
+              f"{w['point_median_s'] * 1e3:.0f} | {w['busy']:.0%} | {w['load_before']:.2f} |"
+              for n, w in ((1, w1), (2, w2))),
             "",
             "Workers busy: the points' own time over workers x wall time (what the engine leaves idle: "
             "scheduling, results, persisting). A median point slower on 2 workers than on 1 means the machine "
