@@ -587,8 +587,30 @@ def sweep_section(R):
 
 
 def derivatives_section(R):
-    from .derivatives import section
-    return section(R)
+    from .derivatives import FUNCTIONS, PIN, TARGET, __doc__ as what
+    G = R.get("derivatives")
+    if not G:
+        return []
+    out = ["## Derivatives of the dynamics against Pinocchio (issue 11)", "",
+           " ".join(what.split("\n\n")[1].split()) + " Each robot's derivatives-only build is generated fresh "
+           "(casadi, default level); ns as in the speed table (same loop, same pools, best of the rounds).", "",
+           "| robot | n | function | ops casadi | ops sympy | derive s | rdm ns | Pinocchio | Pinocchio ns "
+           "| Pinocchio / rdm | target | met? |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    robots = [k for k in G if k != "measured_at"]
+    for name in robots:
+        g = G[name]
+        for f in FUNCTIONS:
+            r, pn = g["timing"][f"rdm:{f}"]["ns"], g["timing"][f"pinocchio:{PIN[f]}"]["ns"]
+            target = name == "rediestro"
+            out.append(f"| {name} | {g['dof']} | `{f}` | {_ops(g['ops'][f])} | {_ops(g['ops_sympy'][f])} | "
+                       f"{g['derive_seconds'][f]:.2f} | {_ns(r)} | `{PIN[f]}` | {_ns(pn)} | **{pn / r:.2f}×** | "
+                       + (f"≥ {TARGET:g}× | {_yes(pn / r >= TARGET)} |" if target else "— | — |"))
+    worst = max(G[k]["check_pinocchio"] for k in robots)
+    compile_s = ", ".join(f"{k} {G[k]['compile_seconds']:.2f} s" for k in robots)
+    out += ["", "Checked before timing: both functions against Pinocchio's at a random state, worst relative "
+            f"error {worst:.1e}" + (f" (measured {G['measured_at']})" if G.get("measured_at") else "")
+            + f". gcc on each derivatives-only module (the cffi build): {compile_s}.", ""]
+    return out
 
 
 def write(R: dict, out_dir: Path = BENCH) -> Path:

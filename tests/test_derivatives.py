@@ -130,12 +130,12 @@ def test_singular_mass_matrix_refuses_forward_dynamics_derivatives(tmp_path):
 def test_bench_report_section_rates_rediestro_against_the_target():
     """bench/derivatives.py's REPORT.md rows: the ratio Pinocchio / rdm, rated against the target on
     REDIESTRO only."""
-    from bench import derivatives as bd
+    from bench import derivatives as bd, report
     ops = {"total": 10, "add": 5, "mul": 5, "calls": {}}
     g = {"dof": 7, "ops": dict.fromkeys(bd.FUNCTIONS, ops), "ops_sympy": dict.fromkeys(bd.FUNCTIONS, ops),
          "derive_seconds": dict.fromkeys(bd.FUNCTIONS, 0.5), "compile_seconds": 1.0, "check_pinocchio": 1e-15,
          "timing": {"rdm:inverse_dynamics_derivatives": {"ns": 100.0}, "rdm:forward_dynamics_derivatives": {"ns": 200.0},
                     "pinocchio:computeRNEADerivatives": {"ns": 400.0}, "pinocchio:computeABADerivatives": {"ns": 500.0}}}
-    rows = [r for r in bd.section({"derivatives": {"rediestro": g, "planar3": g}}) if r.startswith("| ")]
+    rows = [r for r in report.derivatives_section({"derivatives": {"rediestro": g, "planar3": g}}) if r.startswith("| ")]
     assert rows[1].endswith("| **4.00×** | ≥ 3× | yes |") and rows[2].endswith("| **2.50×** | ≥ 3× | **no** |")
     assert rows[3].endswith("| **4.00×** | — | — |")
