@@ -99,7 +99,8 @@ LABELS = {"batch": "batch, workers=1: `f(Q, QD, QDD, out=T)`",
           "pin_loop": "Pinocchio in a loop: `for i: T[i] = pin.rnea(model, data, Q[i], QD[i], QDD[i])`"}
 
 
-def section(R) -> list:
+def section(R, note: str = "") -> list:
+    """The report's section; `note` ends its summary line (bench.report: when measured separately)."""
     B = R.get("batch")
     if not B:
         return []
@@ -113,12 +114,11 @@ def section(R) -> list:
              "| call | ns per row | median | / batch |", "|---|---|---|---|"]
     lines += [f"| {LABELS[k]} | {ns[k]['ns']:.0f} | {ns[k]['median']:.0f} | {ns[k]['ns'] / ns['batch']['ns']:.2f} |"
               for k in LABELS]
-    from .report import _separately
     ok = "yes" if B["ratio_call_loop"] >= TARGET else "**no**"
     lines += ["", f"Per-row cost {B['ratio_call_loop']:.1f}× lower than the per-call API's loop (target ≥ {TARGET:.0f}×: "
               f"{ok}), {B['ratio_out_loop']:.1f}× lower than its zero-copy loop, {B['ratio_pin_loop']:.1f}× lower "
               f"than Pinocchio's Python loop; 2 workers "
-              f"{B['scaling_2']:.2f}× the rows per second of 1.{_separately(B)}"]
+              f"{B['scaling_2']:.2f}× the rows per second of 1.{note}"]
     kernel = R.get("timing", {}).get("rdm:inverse_dynamics", {}).get("ns")
     if kernel:
         lines[-1] += (f" A batch row costs the kernel's call and little else: the same kernel takes {kernel:.0f} ns in "

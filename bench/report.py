@@ -578,7 +578,7 @@ def plot(R, path: Path):
 
 def batch_section(R):
     from .batch import section
-    return section(R)
+    return section(R, _separately(R.get("batch", {})))
 
 
 def sweep_section(R):
