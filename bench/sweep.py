@@ -6,7 +6,9 @@ and the modified AHIC per point) over a grid of 32 values of the modified AHIC's
 LocalCluster of 1 and then 2 worker processes (one thread each), started before the clock and warmed
 by a first small study (each worker loads the robot once), the measured study's points per second are
 its points over the time from their submission to the last result (the engine's
-compute_wall_time_s: scheduling, the points, persisting each). One point's cost: its median time inside the worker
+compute_wall_time_s: scheduling, the points, persisting each). The ceiling: two CPU-bound processes
+side by side against one alone, measured right after (a shared machine rarely gives both cores).
+One point's cost: its median time inside the worker
 (parse, simulate, summarise, collect), and the same point called in this process without Dask.
 """
 from __future__ import annotations
@@ -33,6 +35,26 @@ def _spec(n: int):
     from rdm import yamlsafe
     from runtime.studies.spec import parse_spec
     return parse_spec(yamlsafe.parse(SPEC.format(n=n), "bench/sweep.py"), Path("."))
+
+
+def burn(n: int) -> float:
+    """Seconds for a CPU-bound pure-Python loop of n steps (no memory traffic, no I/O)."""
+    t = time.perf_counter()
+    s = 0
+    for i in range(n):
+        s += i * i
+    return time.perf_counter() - t
+
+
+def machine_parallelism(n: int = 3_000_000) -> float:
+    """How many cores two CPU-bound processes get together: 2 x (one alone) / (each side by side); the
+    ceiling of any 2-worker speed-up on this machine at this moment."""
+    import multiprocessing as mp
+    with mp.get_context("spawn").Pool(2) as pool:
+        pool.map(burn, [n // 10] * 2)                       # both processes up
+        alone = min(pool.apply(burn, (n,)) for _ in range(3))
+        pair = min(statistics.mean(pool.map(burn, [n] * 2)) for _ in range(3))
+    return 2.0 * alone / pair
 
 
 def measure(log=print) -> dict:
@@ -68,6 +90,9 @@ def measure(log=print) -> dict:
             f"median point {s['point_wall_time_s']['median'] * 1e3:.0f} ms in the worker; workers busy "
             f"{busy:.0%}; load {load:.2f} before)")
     out["speedup_2"] = out["workers_2"]["points_per_s"] / out["workers_1"]["points_per_s"]
+    out["machine_parallelism"] = machine_parallelism()
+    log(f"sweep: speed-up {out['speedup_2']:.2f}x on 2 workers; two CPU-bound processes on this machine now: "
+        f"{out['machine_parallelism']:.2f}x one")
     w1 = out["workers_1"]
     out["overhead_per_point_s"] = w1["compute_wall_time_s"] / POINTS - w1["point_median_s"]
     return out
@@ -94,6 +119,9 @@ def section(R) -> list:
             "Workers busy: the points' own time over workers x wall time (what the engine leaves idle: "
             "scheduling, results, persisting). A median point slower on 2 workers than on 1 means the machine "
             "did not give both workers a core (other work on it).", "",
-            f"Speed-up on 2 workers: **{S['speedup_2']:.2f}×** (aim ≥ {TARGET_SPEEDUP}×). One point in this "
+            f"Speed-up on 2 workers: **{S['speedup_2']:.2f}×** (aim ≥ {TARGET_SPEEDUP}×); the machine's own "
+            f"ceiling right after, two CPU-bound Python processes side by side against one alone: "
+            f"{S['machine_parallelism']:.2f}× (the engine: {S['speedup_2'] / S['machine_parallelism']:.0%} of it). "
+            f"One point in this "
             f"process without Dask: {S['serial_point_s'] * 1e3:.0f} ms; Dask's and the engine's cost per point on one "
             f"worker (wall per point less the point's own time): {S['overhead_per_point_s'] * 1e3:.1f} ms.", ""]
