@@ -484,6 +484,7 @@ def summary(model: RobotModel) -> str:
              f"zero params  {', '.join(zero) if zero else 'none'}",
              f"collision    {model.collision.summary() if model.collision else 'none'}",
              f"digest       {model.digest[:16]}"]
-    lines += [f"warning      {', '.join(names)}: {reason}: M(q) is singular, forward_dynamics is not generated"
+    lines += [f"warning      {', '.join(names)}: {reason}: M(q) is singular, "
+              "forward_dynamics and forward_dynamics_derivatives are not generated"
               for reason, names in singular_reasons(model).items()]
     return "\n".join(lines)

@@ -323,7 +323,7 @@ def test_massless_tip_joint_named():
     assert singular_joints(m) == [("link3", "joint 3 moves no mass, inertia or rotor inertia")]
     warnings = [l for l in summary(m).splitlines() if l.startswith("warning")]
     assert warnings == ["warning      link3: joint 3 moves no mass, inertia or rotor inertia: M(q) is singular, "
-                        "forward_dynamics is not generated"]
+                        "forward_dynamics and forward_dynamics_derivatives are not generated"]
 
 
 def test_rotor_inertia_alone_makes_the_tip_joint_regular():
