@@ -6,7 +6,8 @@ and the modified AHIC per point) over a grid of 32 values of the modified AHIC's
 LocalCluster of 1 and then 2 worker processes (one thread each), started before the clock and warmed
 by a first small study (each worker loads the robot once), the measured study's points per second are
 its points over the time from their submission to the last result (the engine's
-compute_wall_time_s: scheduling, the points, persisting each). The ceiling: two CPU-bound processes
+compute_wall_time_s: scheduling, the points, persisting each), best of 3 rounds (a round disturbed by
+other work on the shared machine does not count). The ceiling: two CPU-bound processes
 side by side against one alone, measured right after (a shared machine rarely gives both cores).
 One point's cost: its median time inside the worker
 (parse, simulate, summarise, collect), and the same point called in this process without Dask.
@@ -21,6 +22,7 @@ from pathlib import Path
 
 POINTS = 32
 WARM = 4
+ROUNDS = 3                  # measured studies per cluster size, the best one reported
 SPEC = """
 study: bench-sweep
 scenario: table5-3
@@ -76,16 +78,17 @@ def measure(log=print) -> dict:
         try:
             with tempfile.TemporaryDirectory() as tmp:
                 run_study(_spec(WARM), Path(tmp) / "warm", client=client, quiet=True)
-                s = run_study(spec, Path(tmp) / "run", client=client, quiet=True)
+                rounds = [run_study(spec, Path(tmp) / f"run{k}", client=client, quiet=True) for k in range(ROUNDS)]
         finally:
             client.close()
             cluster.close()
-        assert s["done"] == POINTS, s
+        assert all(r["done"] == POINTS for r in rounds), rounds
+        s = min(rounds, key=lambda r: r["compute_wall_time_s"])      # the best round (others: disturbed)
         pps = POINTS / s["compute_wall_time_s"]
         busy = s["point_wall_time_s"]["mean"] * POINTS / (n * s["compute_wall_time_s"])
         out[f"workers_{n}"] = {"points_per_s": pps, "compute_wall_time_s": s["compute_wall_time_s"],
                                "point_median_s": s["point_wall_time_s"]["median"], "busy": busy,
-                               "load_before": load}
+                               "load_before": load, "rounds_s": [r["compute_wall_time_s"] for r in rounds]}
         log(f"sweep: {n} worker(s): {pps:.2f} points/s ({POINTS} points in {s['compute_wall_time_s']:.2f} s; "
             f"median point {s['point_wall_time_s']['median'] * 1e3:.0f} ms in the worker; workers busy "
             f"{busy:.0%}; load {load:.2f} before)")
