@@ -97,7 +97,7 @@ def measure(log=print) -> dict:
     log(f"sweep: speed-up {out['speedup_2']:.2f}x on 2 workers; two CPU-bound processes on this machine now: "
         f"{out['machine_parallelism']:.2f}x one")
     w1 = out["workers_1"]
-    out["overhead_per_point_s"] = w1["compute_wall_time_s"] / POINTS - w1["point_median_s"]
+    out["overhead_per_point_s"] = w1["compute_wall_time_s"] / POINTS * (1.0 - w1["busy"])
     return out
 
 
@@ -127,4 +127,4 @@ def section(R) -> list:
             f"{S['machine_parallelism']:.2f}× (the engine: {S['speedup_2'] / S['machine_parallelism']:.0%} of it). "
             f"One point in this "
             f"process without Dask: {S['serial_point_s'] * 1e3:.0f} ms; Dask's and the engine's cost per point on one "
-            f"worker (wall per point less the point's own time): {S['overhead_per_point_s'] * 1e3:.1f} ms.", ""]
+            f"worker (wall per point less the points' mean time): {S['overhead_per_point_s'] * 1e3:.1f} ms.", ""]
