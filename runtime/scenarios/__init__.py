@@ -25,23 +25,17 @@ from rdm import yamlsafe
 from rdm.build import write_atomic
 from rdm.errors import RdmFault, RdmInputError
 
-from ..files import output_dir
+from ..files import output_dir, resolve_shipped, shipped
 
 HERE = Path(__file__).parent
 
 
 def available() -> list:
-    return sorted(p.stem for p in HERE.glob("*.yaml"))
+    return shipped(HERE)
 
 
 def resolve(name: str) -> Path:
-    if name in available():
-        return HERE / f"{name}.yaml"
-    p = Path(name)
-    if p.exists():                   # read_text refuses what is not a regular UTF-8 file
-        return p
-    raise RdmInputError("scenario", f"unknown scenario {name!r} (available: {', '.join(available())}, "
-                                    f"or the path of a scenario .yaml file)")
+    return resolve_shipped(HERE, name, "scenario", "scenario")
 
 
 def load(name: str, robot):

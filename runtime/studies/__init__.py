@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rdm.errors import RdmInputError
+from ..files import resolve_shipped, shipped
 
 HERE = Path(__file__).parent
 # a shipped study's name -> its module (point / figures / report functions)
@@ -25,15 +25,9 @@ HOOKS = {"impedance-stability": "runtime.studies.impedance_stability",
 
 
 def available() -> list:
-    return sorted(p.stem for p in HERE.glob("*.yaml"))
+    return shipped(HERE)
 
 
 def resolve(name: str) -> Path:
     """A shipped study's spec file, or the path of a spec file."""
-    if name in available():
-        return HERE / f"{name}.yaml"
-    p = Path(name)
-    if p.exists():
-        return p
-    raise RdmInputError("spec", f"unknown study {name!r} (shipped: {', '.join(available())}, or the path of a "
-                                "spec .yaml file)")
+    return resolve_shipped(HERE, name, "spec", "study")
