@@ -21,6 +21,7 @@ import time
 import numpy as np
 
 ROWS = 10_000
+LARGE = 10 * ROWS       # the workers' scaling again on 10x the rows: a thread's start and a cold cache amortised
 TARGET = 3.0            # issue 11: per-row cost of the batch >= 3x lower than the per-call API's
 
 
@@ -82,12 +83,17 @@ def measure(repeats: int = 15, robot=None, rows: int = ROWS, log=print) -> dict:
         for k, g in calls.items():
             per[k].append(_per_row_ns(g, rows))
     out = {k: {"ns": min(v), "median": statistics.median(v)} for k, v in per.items()}
+    big = [rng.uniform(-1.5, 1.5, (LARGE, n)) for _ in range(3)]
+    T_big = np.empty((LARGE, n))
+    large = {w: min(_per_row_ns(lambda: f(*big, out=T_big, workers=w), LARGE) for _ in range(max(3, repeats // 3)))
+             for w in (1, 2)}
     return {"robot": robot.name, "rows": rows, "repeats": repeats, "ns_per_row": out, "max_rel_diff_pin": err,
             "cpus": os.cpu_count(), "load_before": load_before, "load_after": os.getloadavg(),
             "ratio_call_loop": out["call_loop"]["ns"] / out["batch"]["ns"],
             "ratio_out_loop": out["out_loop"]["ns"] / out["batch"]["ns"],
             "ratio_pin_loop": out["pin_loop"]["ns"] / out["batch"]["ns"],
-            "scaling_2": out["batch"]["ns"] / out["batch_2"]["ns"]}
+            "scaling_2": out["batch"]["ns"] / out["batch_2"]["ns"],
+            "large": {"rows": LARGE, "ns_1": large[1], "ns_2": large[2], "scaling_2": large[1] / large[2]}}
 
 
 LABELS = {"batch": "batch, workers=1: `f(Q, QD, QDD, out=T)`",
@@ -118,7 +124,8 @@ def section(R, note: str = "") -> list:
     lines += ["", f"Per-row cost {B['ratio_call_loop']:.1f}× lower than the per-call API's loop (target ≥ {TARGET:.0f}×: "
               f"{ok}), {B['ratio_out_loop']:.1f}× lower than its zero-copy loop, {B['ratio_pin_loop']:.1f}× lower "
               f"than Pinocchio's Python loop; 2 workers "
-              f"{B['scaling_2']:.2f}× the rows per second of 1.{note}"]
+              f"{B['scaling_2']:.2f}× the rows per second of 1 ({B['large']['scaling_2']:.2f}× on {B['large']['rows']} rows: "
+              f"{B['large']['ns_1']:.0f} and {B['large']['ns_2']:.0f} ns per row, best of the repeats).{note}"]
     kernel = R.get("timing", {}).get("rdm:inverse_dynamics", {}).get("ns")
     if kernel:
         lines[-1] += (f" A batch row costs the kernel's call and little else: the same kernel takes {kernel:.0f} ns in "
