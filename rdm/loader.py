@@ -70,7 +70,7 @@ def default_out(path) -> Path:
 
 def _text_signature(inputs) -> str:
     args = [f"{p.name}=None" if p.name in OPTIONAL_ZERO else p.name for p in inputs]
-    return f"({', '.join(args)}, *, out=None)"
+    return f"({', '.join(args)}, *, out=None, workers=None)"
 
 
 def _doc(spec, n: int, p: int | None = None) -> str:

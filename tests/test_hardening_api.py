@@ -205,10 +205,10 @@ def test_keyword_arguments(planar):
 
 def test_signature_and_docstring(planar):
     f = planar.inverse_dynamics
-    assert str(inspect.signature(f)) == "(q, qd, qdd, wrench=None, *, out=None)"
-    assert str(inspect.signature(planar.mass_matrix)) == "(q, *, out=None)"
+    assert str(inspect.signature(f)) == "(q, qd, qdd, wrench=None, *, out=None, workers=None)"
+    assert str(inspect.signature(planar.mass_matrix)) == "(q, *, out=None, workers=None)"
     text = pydoc.render_doc(f, renderer=pydoc.plaintext)
-    assert "inverse_dynamics(q, qd, qdd, wrench=None, *, out=None)" in text
+    assert "inverse_dynamics(q, qd, qdd, wrench=None, *, out=None, workers=None)" in text
     assert "tau = M(q) qdd + C(q, qd) qd + G(q) + J^T F by Newton-Euler." in text
     assert "Thesis: InvDyn, 5.2.12-5.2.14." in text
     assert "qdd     (3,)  joint accelerations" in f.__doc__
