@@ -2,6 +2,7 @@
 reproducible random states."""
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -89,3 +90,24 @@ def rel_err(a, b):
     """max |a - b| / max(1, max |b|)."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """name -> (summary, {variant: log}) of a shipped scenario, run once per test module into a
+    temporary folder; its summary.json, plots and logs written, no variant faulted."""
+    from runtime.scenarios import run_scenario
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            out = tmp_path_factory.mktemp(name)
+            summary = run_scenario(name, out=out, quiet=True)
+            assert json.loads((out / "summary.json").read_text())["runs"].keys() == summary["runs"].keys()
+            assert (out / f"{name}.png").is_file() and (out / f"{name}_measures.png").is_file()
+            logs = {v: dict(np.load(out / f"log_{v}.npz")) for v in summary["runs"]}
+            for entry in summary["runs"].values():
+                assert entry["fault"] is None
+            cache[name] = summary, logs
+        return cache[name]
+    return get

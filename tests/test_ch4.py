@@ -2,31 +2,12 @@
 runner, its acceptance figure asserted on the measured run (summary.json and the log)."""
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
 from runtime.scenarios import run_scenario
 
 DEG = np.pi / 180
-
-
-@pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    """name -> (summary, {variant: log}) of a scenario, run once into a temporary folder."""
-    cache = {}
-
-    def get(name):
-        if name not in cache:
-            out = tmp_path_factory.mktemp(name)
-            summary = run_scenario(name, out=out, quiet=True)
-            assert json.loads((out / "summary.json").read_text())["runs"].keys() == summary["runs"].keys()
-            assert (out / f"{name}.png").is_file() and (out / f"{name}_measures.png").is_file()
-            logs = {v: dict(np.load(out / f"log_{v}.npz")) for v in summary["runs"]}
-            cache[name] = summary, logs
-        return cache[name]
-    return get
 
 
 def _main_task_held(entry, force_n=1.0, position_m=1e-3):

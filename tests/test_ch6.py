@@ -3,34 +3,13 @@ simulate`'s runner, its acceptance figure asserted on the measured run; the meas
 sensor's raw noise against independent computations."""
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
 from runtime.loop import Simulation
 from runtime.plant import sensor as jr3
-from runtime.scenarios import load, run_scenario
+from runtime.scenarios import load
 from runtime.scenarios.ch6 import second_order, settle_time
-
-
-@pytest.fixture(scope="module")
-def runs(tmp_path_factory):
-    """name -> (summary, {variant: log}) of a scenario, run once into a temporary folder."""
-    cache = {}
-
-    def get(name):
-        if name not in cache:
-            out = tmp_path_factory.mktemp(name)
-            summary = run_scenario(name, out=out, quiet=True)
-            assert json.loads((out / "summary.json").read_text())["runs"].keys() == summary["runs"].keys()
-            assert (out / f"{name}.png").is_file() and (out / f"{name}_measures.png").is_file()
-            logs = {v: dict(np.load(out / f"log_{v}.npz")) for v in summary["runs"]}
-            for entry in summary["runs"].values():
-                assert entry["fault"] is None
-            cache[name] = summary, logs
-        return cache[name]
-    return get
 
 
 def _rk4(m, b, k, e0, v0, t):
