@@ -37,6 +37,7 @@ class Result:
     steps: int
     dt_clamped: int
     pairs: list = field(default_factory=list)   # (name, name) of each collision pair (log pair_min)
+    plant: object = None      # the robot the plant simulated (with plant.payload: the payload robot)
 
     @property
     def t(self):
@@ -366,4 +367,4 @@ class Simulation:
         out, nrows, wall = run_log(self.core, self.s, self.tk, self.cols, self.width)
         return Result(self.cfg.name, out, self.plan, self.C, wall, float(out["t"][-1]) if nrows else 0.0,
                       fault_text(self.core.ffi, self.s), self.cfg, int(self.s.c_steps), int(self.s.c_dt_clamped),
-                      list(self.avoidance.pairs) if self.avoidance else [])
+                      list(self.avoidance.pairs) if self.avoidance else [], self.plant)

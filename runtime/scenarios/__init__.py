@@ -54,15 +54,6 @@ def run_runs(scenario, robot):
     return [Simulation(robot, cfg).run() for cfg in scenario.runs]
 
 
-def plant_of(robot, cfg):
-    """The plant robot of a run: `robot`, or with plant.payload runtime.payload.plant_robot."""
-    pay = cfg.plant.get("payload")
-    if pay is None:
-        return robot
-    from ..payload import plant_robot
-    return plant_robot(robot, pay["mass_kg"], pay["com"], pay.get("inertia"))
-
-
 def summarise(scenario, results, robot=None, measures=()) -> dict:
     """(summary, extras) of the runs; with `measures` (runtime.scenarios.ch4) and the robot, each run's
     entry also has those fields and extras["measures"] their series over time (for the plot)."""
@@ -88,7 +79,7 @@ def summarise(scenario, results, robot=None, measures=()) -> dict:
             entry["deviation_from_ideal"] = dev
             extras[res.name] = (X, F)
         if measures:
-            fields, series = ch4.measure(measures, robot, res, plant_of(robot, cfg))
+            fields, series = ch4.measure(measures, robot, res)
             entry.update(fields)
             extras["measures"][res.name] = series
         runs[res.name] = entry

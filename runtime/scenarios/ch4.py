@@ -137,14 +137,14 @@ def contact2(robot, res) -> tuple[dict, dict]:
     return fields, {"contact-2 force along n [N]": f, "contact-2 gap [m]": gap}
 
 
-def adaptive(robot, res, plant=None) -> tuple[dict, dict]:
+def adaptive(robot, res) -> tuple[dict, dict]:
     t, L = res.t, res.log
     s = np.linalg.norm(L["s"], axis=1)
     fields = {"s_norm_initial": float(s[0]), "s_norm_final": _tail(t, s), "s_norm_max": float(s.max())}
     series = {"|s| [rad/s]": s}
     a_hat = L.get("a_hat")
     if a_hat is not None and a_hat.shape[1]:
-        truth = robot.base_parameters.of((plant or robot).model)
+        truth = robot.base_parameters.of((res.plant or robot).model)
         err = np.linalg.norm(a_hat - truth, axis=1)
         fields.update({"parameter_error_initial": float(err[0]), "parameter_error_final": float(err[-1]),
                        "parameter_error_max": float(err.max()), "a_hat_final": a_hat[-1].tolist()})
@@ -161,14 +161,14 @@ def ldpd(robot, res) -> tuple[dict, dict]:
     return fields, {f"q{i + 1}_d - q{i + 1} [deg]": np.degrees(e[:, i]) for i in range(e.shape[1])}
 
 
-def measure(names, robot, res, plant=None) -> tuple[dict, dict]:
+def measure(names, robot, res) -> tuple[dict, dict]:
     """(summary fields, {panel label: series over res.t}) of the measures `names` for one run."""
     fields, series = {}, {}
     for name in names:
         if name in ch6.MEASURES:
             f, s = ch6.measure_one(name, robot, res)
         else:
-            f, s = adaptive(robot, res, plant) if name == "adaptive" else globals()[name](robot, res)
+            f, s = globals()[name](robot, res)
         fields.update(f)
         series.update(s)
     return fields, series
