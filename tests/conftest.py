@@ -111,3 +111,17 @@ def runs(tmp_path_factory):
             cache[name] = summary, logs
         return cache[name]
     return get
+
+
+def one_line_scenario_error(tmp_path, section: str, dof: int = 3) -> str:
+    """The RdmInputError text of a one-segment scenario file with `section` appended, asserted to be
+    one line (the bad-key tests of the runtime's scenario keys)."""
+    from rdm.errors import RdmInputError
+    from runtime.config import load_scenario
+    path = tmp_path / "bad.yaml"
+    path.write_text("scenario: t\ninitial: {q_deg: [0, 0, 0]}\ntask: {segments: [{T: 1, S: '111111', "
+                    "M: [1, 1, 1, 1, 1, 1], B: [1, 1, 1, 1, 1, 1], K: [1, 1, 1, 1, 1, 1]}]}\n" + section + "\n")
+    with pytest.raises(RdmInputError) as e:
+        load_scenario(path, dof)
+    assert "\n" not in str(e.value)
+    return str(e.value)

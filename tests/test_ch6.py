@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from conftest import one_line_scenario_error
+
 from runtime.loop import Simulation
 from runtime.plant import sensor as jr3
 from runtime.scenarios import load
@@ -286,14 +288,7 @@ PEG = ("environment: {peg_in_hole: {block: {origin: [0, 0, 0], stiffness: 1e4}, 
      "environment.peg_in_hole.holes[0].center"),
 ])
 def test_bad_ch6_keys_are_one_line_errors_naming_the_field(tmp_path, section, field):
-    from rdm.errors import RdmInputError
-    from runtime.config import load_scenario
-    path = tmp_path / "bad.yaml"
-    path.write_text("scenario: t\ninitial: {q_deg: [0, 0, 0]}\ntask: {segments: [{T: 1, S: '111111', "
-                    "M: [1, 1, 1, 1, 1, 1], B: [1, 1, 1, 1, 1, 1], K: [1, 1, 1, 1, 1, 1]}]}\n" + section + "\n")
-    with pytest.raises(RdmInputError) as e:
-        load_scenario(path, 3)
-    assert f": {field}: " in str(e.value) and "\n" not in str(e.value)
+    assert f": {field}: " in one_line_scenario_error(tmp_path, section)
 
 
 def test_misoriented_decay_is_joint_friction_bound(red):

@@ -14,7 +14,7 @@ from rdm.errors import RdmInputError
 from runtime.config import load_scenario
 from runtime.loop import Simulation
 
-from conftest import get_robot
+from conftest import one_line_scenario_error, get_robot
 
 Q0 = [-20, 60, -60]
 
@@ -138,9 +138,4 @@ def test_the_task_runs_in_the_original_ahic_only(tmp_path, planar):
     ("plant: {payload: {mass_kg: 1, inertia: [[1, 2, 0], [0, 1, 0], [0, 0, 1]]}}", "plant.payload.inertia"),
 ])
 def test_bad_contact2_and_payload_keys_are_one_line_errors_naming_the_field(tmp_path, section, field):
-    path = tmp_path / "bad.yaml"
-    path.write_text("scenario: t\ninitial: {q_deg: [0, 0, 0]}\ntask: {segments: [{T: 1, S: '111111', "
-                    "M: [1, 1, 1, 1, 1, 1], B: [1, 1, 1, 1, 1, 1], K: [1, 1, 1, 1, 1, 1]}]}\n" + section + "\n")
-    with pytest.raises(RdmInputError) as e:
-        load_scenario(path, 3)
-    assert f": {field}: " in str(e.value) and "\n" not in str(e.value)
+    assert f": {field}: " in one_line_scenario_error(tmp_path, section)
