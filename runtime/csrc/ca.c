@@ -929,11 +929,12 @@ singular:
     return -1;
 }
 
-/* The optimisation and joint-combination rows after nr collision rows (ca_rows, ca_vel_step):
- * level 0 targets Zdot_r (optimisation -opt_kz Z, joint combination angle_k (angle - Z)); level 1
- * -kv_ca (J_c qd - Zdot_r) - Jdot_c qd. Returns the new row count or -1. */
+/* The optimisation and joint-combination rows after nr collision rows (ca_rows, ca_vel_step,
+ * ca_reference): level 0 targets Zdot_r (optimisation -opt_kz Z, joint combination angle_k (angle - Z));
+ * level 1 -kv_ca (J_c qd - Zdot_r) - Jdot_c qd. Jdot (rows as J, or NULL): also the rows' Jdot_c at qd
+ * (ca_reference). Returns the new row count or -1. */
 static int task_rows(ca_sim *c, const frames *f, double t, const double *q, const double *qd, int level, int nr,
-                     double *J, double *w, double *target)
+                     double *J, double *Jdot, double *w, double *target)
 {
     c->opt_z = c->opt_index = c->angle_z = 0.0;
     if (nr + (c->opt != CA_OPT_NONE) + (c->angle_task != 0) > CA_MAX_ROWS) {
@@ -941,8 +942,8 @@ static int task_rows(ca_sim *c, const frames *f, double t, const double *q, cons
         return -1;
     }
     if (c->opt != CA_OPT_NONE) {
-        double Z, Jd[N], *Jc = J + nr * N;
-        if (opt_row(c, f, q, level ? qd : NULL, &Z, Jc, Jd) != 0) return -1;
+        double Z, Jd_[N], *Jc = J + nr * N, *Jd = Jdot ? Jdot + nr * N : Jd_;
+        if (opt_row(c, f, q, level || Jdot ? qd : NULL, &Z, Jc, Jd) != 0) return -1;
         w[nr] = c->opt_w;
         target[nr] = -c->opt_kz * Z;
         if (level) target[nr] = -c->kv_ca * (dotn(Jc, qd) - target[nr]) - dotn(Jd, qd);
@@ -951,6 +952,7 @@ static int task_rows(ca_sim *c, const frames *f, double t, const double *q, cons
     if (c->angle_task) {
         double *Jc = J + nr * N;
         memcpy(Jc, c->angle_c, N * sizeof *Jc);
+        if (Jdot) memset(Jdot + nr * N, 0, N * sizeof *Jdot);
         c->angle_z = dotn(Jc, q);
         w[nr] = c->angle_w;
         target[nr] = c->angle_k * (c->angle - c->angle_z);
@@ -973,7 +975,7 @@ int ca_rows(ca_sim *c, double t, const double *q, const double *qd, int level, d
     }
     place_frames(q, level ? qd : NULL, &f);
     nr = collision_rows(c, &f, t, level, Jrows, w, target);
-    return nr < 0 ? -1 : task_rows(c, &f, t, q, qd, level, nr, Jrows, w, target);
+    return nr < 0 ? -1 : task_rows(c, &f, t, q, qd, level, nr, Jrows, NULL, w, target);
 }
 
 int ca_point_kinematics(const ca_sim *c, const double *q, const double *qd, int body, const double *p_local,
@@ -1082,19 +1084,15 @@ int ca_reference(ca_sim *c, double t, const double *q, const double *qd, const d
         wrd[r] = same ? (wp[r] - wm[r]) / (2.0 * CA_REF_H) : 0.0;
         zrd[r] = same ? (zp[r] - zm[r]) / (2.0 * CA_REF_H) : 0.0;
     }
-    nr = task_rows(c, &f, t, q, NULL, 0, ncol, Jr, wr, zr);
+    nr = task_rows(c, &f, t, q, qd, 0, ncol, Jr, Jrd, wr, zr);   /* their Jdot_c analytic */
     if (nr < 0) return -1;
-    if (c->opt != CA_OPT_NONE) {                            /* row ncol: J_c, Jdot_c analytic */
-        double Z;
-        if (opt_row(c, &f, q, qd, &Z, Jr + ncol * N, Jrd + ncol * N) != 0) return -1;
+    if (c->opt != CA_OPT_NONE) {                            /* row ncol */
         wrd[ncol] = 0.0;
         zrd[ncol] = -c->opt_kz * dotn(Jr + ncol * N, qd);
     }
     if (c->angle_task) {
-        r = nr - 1;
-        for (k = 0; k < N; k++) Jrd[r * N + k] = 0.0;
-        wrd[r] = 0.0;
-        zrd[r] = -c->angle_k * dotn(c->angle_c, qd);
+        wrd[nr - 1] = 0.0;
+        zrd[nr - 1] = -c->angle_k * dotn(c->angle_c, qd);
     }
     /* J_e, Jdot_e = sum_l qd_l dJ_e/dq_l (the columns' derivatives along qd) */
     main_jacobian(c, &f, J);
@@ -1168,7 +1166,7 @@ int ca_vel_step(ca_sim *c, double t, const double *q, const double *traj_row, do
     if (c->wv_mode == CA_WV_TIME_VARYING)
         c->wv_now = c->sigma_min > 0.0 && c->wv_c / c->sigma_min < c->wv_max ? c->wv_c / c->sigma_min : c->wv_max;
     nr = collision_rows(c, &f, t, 0, Jr, wr, zr);
-    if (nr >= 0) nr = task_rows(c, &f, t, q, NULL, 0, nr, Jr, wr, zr);
+    if (nr >= 0) nr = task_rows(c, &f, t, q, NULL, 0, nr, Jr, NULL, wr, zr);
     if (nr < 0) return -1;
     for (i = 0; i < 3; i++) {
         double e[3];
