@@ -64,7 +64,7 @@ def _refuse_nonfinite(fn: ir.Function, short: str):
     for k, n in enumerate(fn.nodes):
         if n[0] not in ("in", "const") and any(x in tainted for x in n[1:]):
             tainted.add(k)
-    flat = [f"{name}[{i}]" for name, size, _ in fn.outputs for i in range(size)]
+    flat = [f"{name}[{i}]" for name, size in fn.stored() for i in range(size)]
     reached = [flat[j] for j, k in enumerate(fn.outs) if k in tainted]
     shown = ", ".join(reached[:4]) + (", ..." if len(reached) > 4 else "")
     raise RdmInputError(short, f"a folded constant is {fn.nodes[bad][1]} (reaches {shown or 'no output'}): "
@@ -133,7 +133,7 @@ def body(fn: ir.Function, robot: str, batch_early) -> list:
     names = {}
     lines = []
     stores = {}                     # node -> the output elements it is stored to
-    flat = [f"{oname}[{i}]" for oname, size, _ in fn.outputs for i in range(size)]
+    flat = _stored_elements(fn)
     for j, k in enumerate(fn.outs):
         stores.setdefault(k, []).append(flat[j])
     batch, early = batch_early
@@ -183,6 +183,8 @@ def body(fn: ir.Function, robot: str, batch_early) -> list:
         lines.append((f"{ctype} {name} = {expr};", None))
         names[k] = name
 
+    lines.extend((f"double {c_identifier(name, 'outputs', mixed_case=True)}[{rows * lanes(cols)}] = {{0.0}};", doc)
+                 for name, rows, cols, doc in fn.scratch)
     if stream:                      # the inputs first
         for k, n in enumerate(fn.nodes):
             if n[0] == "in":
@@ -200,12 +202,50 @@ def body(fn: ir.Function, robot: str, batch_early) -> list:
             emit(k)
     if not stream:
         lines.extend((f"{out} = {names[k]};", None) for out, k in zip(flat, fn.outs))
+    for p in fn.products:
+        lines.extend(product(p))
     if not fn.nodes and not fn.outs:
         lines.append(("(void)0;", None))
     # inputs a function never reads (e.g. qd of a robot whose C-matrix is zero) are marked used
     read = {n[1] for n in fn.nodes if n[0] == "in"}
     unused = [(f"(void){name};", None) for i, (name, _, _) in enumerate(fn.inputs) if i not in read]
     return [(c_code(code), c_comment(note) if note else None) for code, note in unused + lines]
+
+
+def _stored_elements(fn: ir.Function) -> list:
+    """The C element each of fn.outs is stored to: output k as name[k], scratch element (r, c) as
+    name[r stride + c], the rows of a scratch block padded to whole vectors (`lanes`) and the padding
+    left at the zero the declaration gives it."""
+    cols = {name: c for name, _, c, _ in fn.scratch}
+    out = []
+    for name, size in fn.stored():
+        c = cols.get(name, size)
+        out += [f"{name}[{i // c * lanes(c) + i % c if name in cols else i}]" for i in range(size)]
+    return out
+
+
+def product(p: ir.Product) -> list:
+    """[(statement, comment)] of the loops of `p` (ir.Product): row i of the result accumulated in a
+    local vector of b's padded row width, one contiguous loop per term of the sum (written out, so
+    the accumulator stays in vector registers: gcc neither vectorises the rows of a loop over j nor
+    SLP-vectorises it once unrolled)."""
+    a, b, out = (c_identifier(x, "outputs", mixed_case=True) for x in (p.a, p.b, p.out))
+    w = lanes(p.cols)
+    factor = "" if abs(p.scale) == 1.0 else f"{literal(abs(p.scale))} * "
+    first, macro = ("", "RDM_FMA") if p.scale > 0 else ("-", "RDM_FNMA")
+    lines = [("{", f"{out} = {literal(p.scale)} {a} {b}: {p.rows} x {p.inner} times {p.inner} x {p.cols}"),
+             (f"    const double (*lhs)[{p.inner}] = (const double (*)[{p.inner}]){a};", None),
+             (f"    const double (*rhs)[{w}] = (const double (*)[{w}]){b};", None),
+             (f"    double (*res)[{p.cols}] = (double (*)[{p.cols}]){out};", None),
+             (f"    for (int i = 0; i < {p.rows}; ++i) {{", None),
+             (f"        double acc[{w}];", None)]
+    for j in range(p.inner):
+        lines.append((f"        for (int k = 0; k < {w}; ++k)", None))
+        x = f"{factor}lhs[i][{j}]"
+        lines.append((f"            acc[k] = {first}({x}) * rhs[{j}][k];" if j == 0 else
+                      f"            acc[k] = {macro}({x}, rhs[{j}][k], acc[k]);", None))
+    return lines + [(f"        for (int k = 0; k < {p.cols}; ++k)", None), ("            res[i][k] = acc[k];", None),
+                    ("    }", None), ("}", None)]
 
 
 def _arguments(direction: str, args: list) -> list:

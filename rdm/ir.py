@@ -36,6 +36,46 @@ class Function:
     doc: str = ""
     selects: dict = field(default_factory=dict)  # before optimise: ('pending', j) -> (l, r, a, b) node ids
     streamed: bool = False  # the C reads the inputs first and stores each output where it is formed (`schedule`)
+    scratch: list = field(default_factory=list)    # [(name, rows, cols, doc)]: local blocks the straight-line code stores
+    products: tuple = ()    # outputs formed after the straight-line code, in loops (`Product`)
+
+    def stored(self) -> list:
+        """[(name, size)] of the arrays the straight-line code stores, in the order of `outs`: the outputs
+        no `Product` forms, then the scratch arrays."""
+        formed = {p.out for p in self.products}
+        return [(n, s) for n, s, _ in self.outputs if n not in formed] + [(n, r * c) for n, r, c, _ in self.scratch]
+
+
+@dataclass(frozen=True)
+class Product:
+    """out = scale (a b): a matrix product of row-major blocks, a (an output or a scratch block) rows x
+    inner, b (a scratch block, its rows padded by the printer, rdm.emit.product) inner x cols, computed
+    after the straight-line code by loops the C compiler vectorises. For dense blocks (an inverse times
+    a Jacobian) this is the same arithmetic in a fraction of the instructions: straight-line, every
+    element reloads its operands and each sum is a chain of dependent operations."""
+    out: str
+    a: str
+    b: str
+    rows: int
+    inner: int
+    cols: int
+    scale: float = 1.0
+
+    def ops(self, stride: int) -> dict:
+        """What the emitted loops compute over b's rows padded to `stride` (rdm.emit.product): per row
+        and padded column, one product, inner - 1 fused multiply-adds, and |scale| times each term
+        where that is not 1 (a negative scale folded into the signs)."""
+        terms = self.rows * self.inner * stride
+        fused = terms - self.rows * stride
+        scaled = terms if abs(self.scale) != 1.0 else 0
+        negated = self.rows * stride if self.scale < 0 else 0
+        return {"add": fused + negated, "mul": terms + scaled, "fma": fused}
+
+    def apply(self, values: dict) -> list:
+        """The product on plain floats, {name: flat list} (the numeric back-end's reference)."""
+        a, b = values[self.a], values[self.b]
+        return [self.scale * math.fsum(a[i * self.inner + j] * b[j * self.cols + k] for j in range(self.inner))
+                for i in range(self.rows) for k in range(self.cols)]
 
 
 class Builder:
@@ -205,7 +245,7 @@ def optimise(fn: Function) -> Function:
 
     outs = [visit(k) for k in fn.outs]
     # second pass: dead-code elimination and topological order (Builder may leave unused nodes)
-    return _scheduled(Function(fn.name, fn.inputs, fn.outputs, b.nodes, outs, fn.doc), range(len(outs)))
+    return _scheduled(replace(fn, nodes=b.nodes, outs=outs, selects={}), range(len(outs)))
 
 
 def schedule(fn: Function, first) -> Function:
@@ -245,4 +285,4 @@ def _scheduled(fn: Function, positions) -> Function:
     for k in order:
         n = fn.nodes[k]
         nodes.append(n if n[0] in ("in", "const") else (n[0],) + tuple(live[x] for x in n[1:]))
-    return Function(fn.name, fn.inputs, fn.outputs, nodes, [live[k] for k in fn.outs], fn.doc)
+    return replace(fn, nodes=nodes, outs=[live[k] for k in fn.outs], selects={}, streamed=False)

@@ -4,6 +4,7 @@ and what a non-finite input gives (rdm.ir's docstring)."""
 from __future__ import annotations
 
 import json
+import math
 import re
 import shutil
 
@@ -32,38 +33,53 @@ _CALL = re.compile(r"\b(sin|cos|sqrt|tan|exp|log|fabs|pow)\(")
 _BINARY = re.compile(r"(?<=[\w\])]) ([-+*/]) ")
 _FMA = re.compile(r"\bRDM_FN?M[AS]\(")
 _BATCH = re.compile(r"/\* sin/cos of (\d+) angles \*/")
+_FOR = re.compile(r"for \(int \w+ = 0; \w+ < (\d+); \+\+\w+\)( \{)?$")
 
 
 def count_source(c_text: str) -> dict:
     """opcount.count's figures read off the emitted C text by its own rules: {symbol: {'add', 'mul',
     'total', 'fma', 'calls', 'cmp', 'lines'}} for every function of a C file. add = binary + and - plus
     unary minus, mul = * and /, a fused multiply-add one of each; the batched helper's comment gives its
-    sines and cosines; a parenthesised negative literal is a constant, not an operation."""
+    sines and cosines; a parenthesised negative literal is a constant, not an operation. A statement in
+    loops (`for (int i = 0; i < N; ++i)`, braced or over the next line) counts N times per loop."""
     out = {}
     for name, _, body in _FUNC.findall(c_text):
         add = mul = cmp = fma = 0
         calls: dict = {}
+        blocks, single = [], 1          # the trip counts of the enclosing braces (1: a plain block)
         for line in body.splitlines():
+            code = line.split("/*")[0].strip()
+            loop = _FOR.fullmatch(code)
+            if loop:
+                if loop.group(2):
+                    blocks.append(int(loop.group(1)))
+                else:
+                    single = int(loop.group(1))
+                continue
+            if code in ("{", "}"):
+                blocks.append(1) if code == "{" else blocks.pop()
+                continue
+            times = math.prod(blocks) * single
+            single = 1
             batch = _BATCH.search(line)
             if batch:                      # the vectorised sin/cos helper: k sines and k cosines
                 k = int(batch.group(1))
                 calls["sin"] = calls.get("sin", 0) + k
                 calls["cos"] = calls.get("cos", 0) + k
-                line = line[:batch.start()]
-            if "=" not in line:
+            if "=" not in code:
                 continue
-            rhs = _NEG_LITERAL.sub("0", line.split("=", 1)[1])
+            rhs = _NEG_LITERAL.sub("0", code.split("=", 1)[1])   # comments stripped
             for op in _BINARY.findall(rhs):
                 if op in "+-":
-                    add += 1
+                    add += times
                 else:
-                    mul += 1
-            add += len(re.findall(r"(?:^|[=(,?:]) ?-(?=[\w(])", rhs.strip()))
-            k = len(_FMA.findall(rhs))
+                    mul += times
+            add += times * len(re.findall(r"(?:^|[=(,?:]) ?-(?=[\w(])", rhs.strip()))
+            k = times * len(_FMA.findall(rhs))
             fma += k
             add += k
             mul += k
-            cmp += rhs.count(" < ")
+            cmp += times * rhs.count(" < ")
             for c in _CALL.findall(rhs):
                 calls[c] = calls.get(c, 0) + 1
         out[name] = {"add": add, "mul": mul, "total": add + mul, "fma": fma, "calls": calls, "cmp": cmp,
