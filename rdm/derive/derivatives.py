@@ -10,10 +10,13 @@ expressions, and its CSE and the IR optimisation (rdm.ir) apply to them as to ev
 code path serves casadi, sympy and the numeric reference.
 
 inverse_dynamics_derivatives: d tau / d q of InvDyn (5.2.12-5.2.14) by the tangents of q, d tau / d qd
-= 2 C(q, qd) (invdyn_partials), d tau / d qdd being M (mass_matrix). forward_dynamics_derivatives: at
-qdd = FD(q, qd, tau, F) (5.2.12 solved for qdd), d qdd / d x = -M^-1 d tau / d x for x = q, qd
-(differentiating tau(q, qd, qdd(q, qd, tau)) = tau) and d qdd / d tau = M^-1, all by the one LDL^T
-factorisation of M (5.2.6-5.2.7).
+= 2 C(q, qd), d tau / d qdd being M (mass_matrix). forward_dynamics_derivatives: at qdd = FD(q, qd,
+tau, F) (5.2.12 solved for qdd), d qdd / d x = -M^-1 d tau / d x for x = q, qd (differentiating
+tau(q, qd, qdd(q, qd, tau)) = tau) and d qdd / d tau = M^-1 = L^-T D^-1 L^-1 from the one LDL^T
+factorisation of M (5.2.6-5.2.7). The straight-line code forms M^-1, d tau / d q and C; the two
+products by M^-1 (FD_PRODUCTS) are printed as loops (ir.Product): straight-line they were 21 LDL^T
+solves, 1344 of the kernel's operations and most of its register spills; as loops the C compiler
+vectorises them, and the kernel's time on REDIESTRO fell by 40 % (bench/REPORT.md).
 
 Choice, by op counts on REDIESTRO (casadi, after the IR optimisation): tangents of q and qd through
 Newton-Euler 8451 operations, casadi's own differentiation of the same graph 8400 (ca.jacobian,
@@ -27,7 +30,7 @@ from __future__ import annotations
 
 from .algebra import add, mul, neg, var_vec, vsub
 from .coriolis import coriolis_matrix
-from .dynamics import inverse_dynamics, ldl, ldl_solve, mass_matrix, rnea
+from .dynamics import inverse_dynamics, ldl, ldl_inverse, ldl_solve, mass_matrix, rnea
 from .kinematics import JointTrig
 
 
@@ -104,31 +107,36 @@ def _partials(ys, directions) -> list:
     return [[Dual.of(y).d.get(k, 0.0) for k in directions] for y in ys]
 
 
-def invdyn_partials(ch, B, q, qd, qdd, w):
-    """(d tau / d q, d tau / d qd) of InvDyn at (q, qd, qdd, w), n x n lists. d tau / d q by the
-    tangents of q; d tau / d qd = 2 C(q, qd), C the Christoffel matrix (coriolis.py): only C(q, qd) qd
-    depends on qd, and Gamma_ijk = Gamma_ikj gives d (C qd)_i / d qd_m = C_im + sum_j Gamma_ijm qd_j = 2 C_im."""
-    n = ch.n
+def dtau_dq(ch, B, q, qd, qdd, w) -> list:
+    """d tau / d q of InvDyn at (q, qd, qdd, w), n x n rows, by the tangents of q."""
     T = Tangents(B)
     tau = inverse_dynamics(ch, T, T.seed(q, 0), T.const(qd), T.const(qdd), T.const(w))
-    C = coriolis_matrix(ch, B, JointTrig(ch, B, q), qd)
-    return _partials(tau, range(n)), [[mul(2.0, c) for c in row] for row in C]
+    return _partials(tau, range(ch.n))
 
 
 def inverse_dynamics_derivatives(ch, B, q, qd, qdd, w):
-    return [[x for row in P for x in row] for P in invdyn_partials(ch, B, q, qd, qdd, w)]
+    """[d tau / d q, d tau / d qd] flat. d tau / d qd = 2 C(q, qd), C the Christoffel matrix (coriolis.py):
+    only C(q, qd) qd depends on qd, and Gamma_ijk = Gamma_ikj gives d (C qd)_i / d qd_m = C_im + sum_j
+    Gamma_ijm qd_j = 2 C_im."""
+    C = coriolis_matrix(ch, B, JointTrig(ch, B, q), qd)
+    return [_flat(dtau_dq(ch, B, q, qd, qdd, w)), [mul(2.0, c) for row in C for c in row]]
 
 
 def forward_dynamics_derivatives(ch, B, q, qd, tau, w):
-    n = ch.n
+    """[M^-1, d tau / d q, C] flat at qdd = FD(q, qd, tau, w): the output d qdd / d tau and the two
+    blocks that FD_PRODUCTS multiply by it in loops, d qdd / d q = -M^-1 d tau / d q and
+    d qdd / d qd = -2 M^-1 C."""
     trig = JointTrig(ch, B, q)
     L, Dinv = ldl(B, mass_matrix(ch, B, trig))
     h = rnea(ch, B, trig, qd=qd, wrench=w)
     qdd = ldl_solve(B, L, Dinv, var_vec(B, vsub(tau, h)))
-    outs = []
-    for P in invdyn_partials(ch, B, q, qd, qdd, w):
-        cols = [ldl_solve(B, L, Dinv, [neg(P[i][k]) for i in range(n)]) for k in range(n)]
-        outs.append([cols[k][i] for i in range(n) for k in range(n)])
-    Minv = [ldl_solve(B, L, Dinv, [1.0 if i == k else 0.0 for i in range(n)]) for k in range(n)]
-    outs.append([Minv[k][i] for i in range(n) for k in range(n)])
-    return outs
+    return [_flat(ldl_inverse(B, L, Dinv)), _flat(dtau_dq(ch, B, q, qd, qdd, w)),
+            _flat(coriolis_matrix(ch, B, trig, qd))]
+
+
+# (output, scale, left, right): forward_dynamics_derivatives' outputs formed from its blocks (ir.Product)
+FD_PRODUCTS = (("dqdd_dq", -1.0, "dqdd_dtau", "dtau_dq"), ("dqdd_dqd", -2.0, "dqdd_dtau", "C"))
+
+
+def _flat(rows) -> list:
+    return [x for row in rows for x in row]

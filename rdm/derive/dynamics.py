@@ -164,3 +164,19 @@ def ldl_solve(B, L, Dinv, b):
     for i in range(n - 1, -1, -1):
         x[i] = B.var(sub(mul(y[i], Dinv[i]), add(*[mul(L[k][i], x[k]) for k in range(i + 1, n)])))
     return x
+
+
+def ldl_inverse(B, L, Dinv):
+    """M^-1 = L^-T D^-1 L^-1 of M = L D L^T (5.2.6), symmetric by construction: X = L^-1 by forward
+    substitution on the unit columns, then (M^-1)_ik = sum_{m >= k} X_mi X_mk / D_m for i <= k."""
+    n = len(L)
+    X = [[1.0 if i == k else 0.0 for k in range(n)] for i in range(n)]
+    for m in range(n):
+        for i in range(m):
+            X[m][i] = B.var(neg(add(*[mul(L[m][r], X[r][i]) for r in range(i, m)])))
+    Y = [[B.var(mul(X[m][i], Dinv[m])) for i in range(m + 1)] for m in range(n)]
+    Minv = [[0.0] * n for _ in range(n)]
+    for i in range(n):
+        for k in range(i, n):
+            Minv[i][k] = Minv[k][i] = B.var(add(*[mul(Y[m][i], X[m][k]) for m in range(k, n)]))
+    return Minv

@@ -3,14 +3,14 @@ and the C symbols `<robot>_<name>`; the docs go into the C header."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 from .. import ir
 from .algebra import add, mul, var_vec, vsub
 from .chain import Chain
 from .coriolis import coriolis_matrix
-from .derivatives import forward_dynamics_derivatives, inverse_dynamics_derivatives
+from .derivatives import FD_PRODUCTS, forward_dynamics_derivatives, inverse_dynamics_derivatives
 from .dynamics import cholesky_solve, gravity, inverse_dynamics, mass_matrix, rnea
 from .kinematics import JointTrig, frames, jacobian_columns, link_frames, link_motion
 from .levels import steps
@@ -43,6 +43,10 @@ class Spec:
     # the C computes a 2-D output column by column and stores each element where it is formed
     # (ir.schedule): for outputs of thousands of elements (the regressor)
     stream_outputs: bool = False
+    # outputs formed after the straight-line code as products of blocks (ir.Product), (output, scale, left,
+    # right): `derive` returns the other outputs, then the blocks `scratch` (n -> [Port]) names, in order
+    products: tuple = ()
+    scratch: Callable | None = None
 
     @property
     def per_parameter(self) -> bool:
@@ -264,7 +268,11 @@ SPECS = [
                     Port("dqdd_dtau", (n, n), "n x n d qdd / d tau = M^-1, row-major")],
          lambda ch, B, *xs: forward_dynamics_derivatives(ch, B, *xs),
          "Partial derivatives of forward_dynamics: at qdd = FD(q, qd, tau, F), d qdd / d x = -M^-1 d tau / d x "
-         "(x = q, qd; F held in world axes) and d qdd / d tau = M^-1, by one LDL^T of M."),
+         "(x = q, qd; F held in world axes) and d qdd / d tau = M^-1, by one LDL^T of M; d tau / d q by "
+         "tangent-mode differentiation of the Newton-Euler derivation, d tau / d qd = 2 C(q, qd), the two "
+         "products by M^-1 in loops.",
+         products=FD_PRODUCTS,
+         scratch=lambda n: [Port("dtau_dq", (n, n), "d tau / d q at qdd = FD"), Port("C", (n, n), "C(q, qd), the Christoffel matrix")]),
     _regressor_spec(False),
     Spec("angle_axis_rates", "ddAA2alpha, Appendix C (C.3-C.22)",
          lambda n: [_vec("K", 3, "angle-axis vector k theta"), _vec("Kd", 3, "its first derivative"),
@@ -288,12 +296,25 @@ def derive(spec: Spec, ch: Chain, B):
     with B.context():
         outs = spec.derive(ch, B, *syms)
     ports = spec.out_ports(ch.n, len(spec.parameters(ch).names) if spec.per_parameter else None)
-    for p, v in zip(ports, outs, strict=True):
+    formed = {out for out, *_ in spec.products}
+    scratch = spec.scratch(ch.n) if spec.scratch else []
+    stored = [p for p in ports if p.name not in formed] + scratch
+    for p, v in zip(stored, outs, strict=True):
         if len(v) != p.size:
             raise ValueError(f"{spec.name}: {p.name} derived as {len(v)} values, shape {p.shape}")
     fn = B.lower(f"{ch.name}_{spec.name}", [(p.name, s, p.doc) for p, s in zip(ins, syms)],
-                 [(p.name, v, p.doc) for p, v in zip(ports, outs)], spec.doc)
-    return ir.schedule(fn, _column_major(ports)) if spec.stream_outputs and isinstance(fn, ir.Function) else fn
+                 [(p.name, v, p.doc) for p, v in zip(stored, outs)], spec.doc)
+    if spec.products:
+        shape = {p.name: p.shape for p in ports + scratch}
+        products = tuple(ir.Product(out, a, b, shape[a][0], shape[a][1], shape[b][1], scale)
+                         for out, scale, a, b in spec.products)
+        if not isinstance(fn, ir.Function):          # the numeric back-end's values
+            for p in products:
+                fn[p.out] = p.apply(fn)
+            return {p.name: fn[p.name] for p in ports}
+        fn = replace(fn, outputs=[(p.name, p.size, p.doc) for p in ports],
+                     scratch=[(p.name, *p.shape, p.doc) for p in scratch], products=products)
+    return ir.schedule(fn, _column_major(stored)) if spec.stream_outputs and isinstance(fn, ir.Function) else fn
 
 
 def _column_major(ports) -> list:
