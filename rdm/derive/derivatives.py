@@ -28,9 +28,9 @@ composites, a few thousand operations for n = 7 by our estimate, so not clearly 
 """
 from __future__ import annotations
 
-from .algebra import add, mul, neg, var_vec, vsub
+from .algebra import Z, Vec3, add, mul, neg, var_vec, vsub
 from .coriolis import coriolis_matrix
-from .dynamics import inverse_dynamics, ldl, ldl_inverse, ldl_solve, mass_matrix, rnea
+from .dynamics import ldl, ldl_inverse, ldl_solve, mass_matrix, rnea, tool_wrench
 from .kinematics import JointTrig
 
 
@@ -108,9 +108,23 @@ def _partials(ys, directions) -> list:
 
 
 def dtau_dq(ch, B, q, qd, qdd, w) -> list:
-    """d tau / d q of InvDyn at (q, qd, qdd, w), n x n rows, by the tangents of q."""
+    """d tau / d q of InvDyn at (q, qd, qdd, w), n x n rows, by the tangents of q. The tool wrench,
+    fixed in world axes, enters in frame {n} with its tangents given: turning joint j turns it by -z_j
+    there, d f^(n) / d q_j = f^(n) x z_j^(n) (likewise n^(n)), z_j^(n) joint j's axis carried down to
+    frame {n}, so the chain of rotations is not differentiated link by link."""
     T = Tangents(B)
-    tau = inverse_dynamics(ch, T, T.seed(q, 0), T.const(qd), T.const(qdd), T.const(w))
+    trig = JointTrig(ch, B, q)
+    fe, ne = tool_wrench(ch, B, trig, w)
+    axes = {}
+    for j in range(ch.n):
+        if ch.joints[j].revolute:
+            z = Z
+            for i in range(j + 1, ch.n):
+                z = trig.pose(ch, i).to_child(z).var(B)
+            axes[j] = z
+    turned = [Vec3(Dual(v[c], {j: d[c] for j, d in derivs.items()}) for c in range(3))
+              for v in (fe, ne) for derivs in [{j: v.cross(z) for j, z in axes.items()}]]
+    tau = rnea(ch, T, JointTrig(ch, T, T.seed(q, 0)), qd=T.const(qd), qdd=T.const(qdd), wrench_n=turned)
     return _partials(tau, range(ch.n))
 
 

@@ -15,28 +15,33 @@ from .kinematics import JointTrig, forward_motion
 from .levels import steps
 
 
-def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=None):
+def tool_wrench(ch: Chain, B, trig: JointTrig, wrench):
+    """(f, n) of wrench = [f; n] (world axes) in frame {n}: turned into frame {0} when the robot is
+    mounted, then down the chain."""
+    fe, ne = Vec3(wrench[:3]), Vec3(wrench[3:])
+    if ch.mounted_rotation:
+        base_T = Mat3(tuple(zip(*ch.base_R)))
+        fe, ne = (base_T @ fe).var(B), (base_T @ ne).var(B)
+    for i in range(ch.n):
+        pose = trig.pose(ch, i)
+        fe, ne = pose.to_child(fe).var(B), pose.to_child(ne).var(B)
+    return fe, ne
+
+
+def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=None, wrench_n=None):
     """Recursive Newton-Euler (InvDyn, 5.2.14; Craig, Introduction to Robotics, 3rd ed., (6.45)-(6.53),
     in Khalil & Dombre's customised form, 2002, ch. 9) on the level's link parameters. Any of qd, qdd,
     wrench may be None (zero); gravity toggles -g at the base. wrench = [f; n] exerted by the robot on
-    the environment at the tool point, world axes (turned into frame {0} first when the robot is mounted).
-    Returns the joint forces (without armature)."""
+    the environment at the tool point, world axes; or wrench_n, the same already in frame {n} as
+    (f, n) (`tool_wrench`). Returns the joint forces (without armature)."""
     level = steps(ch)
     ch = level.link_parameters(ch)
     n = ch.n
-    fe = Vec3(wrench[:3]) if wrench is not None else None
-    ne = Vec3(wrench[3:]) if wrench is not None else None
-    if wrench is not None and ch.mounted_rotation:
-        base_T = Mat3(tuple(zip(*ch.base_R)))
-        fe, ne = (base_T @ fe).var(B), (base_T @ ne).var(B)
+    fe, ne = wrench_n if wrench_n is not None else tool_wrench(ch, B, trig, wrench) if wrench is not None else (None, None)
     F, N = [], []
     vd0 = -Vec3(ch.gravity) if gravity else None
     for i, w, wd, vd, point_acceleration in forward_motion(ch, B, trig, level, qd, qdd, vd0):
         jt = ch.joints[i]
-        if fe is not None:                       # rotate the tool wrench down the chain to frame {n}
-            pose = trig.pose(ch, i)
-            fe = pose.to_child(fe).var(B)
-            ne = pose.to_child(ne).var(B)
         ms, J = Vec3(jt.ms), Mat3(jt.j)
         # link wrench about O_i (Craig (6.49)-(6.50) with MS, J about the frame origin):
         # F_i = m vd + wd x MS + w x (w x MS);  N_i = J wd + w x (J w) + MS x vd
