@@ -240,9 +240,12 @@ def product(p: ir.Product) -> list:
              (f"    for (int i = 0; i < {p.rows}; ++i) {{", None),
              (f"        double acc[{w}];", None)]
     for j in range(p.inner):
+        x = f"lhs[i][{j}]"
+        if factor:                  # the scale once per element of a, not per lane
+            lines.append((f"        const double a{j} = {factor}{x};", None))
+            x = f"a{j}"
         lines.append((f"        for (int k = 0; k < {w}; ++k)", None))
-        x = f"{factor}lhs[i][{j}]"
-        lines.append((f"            acc[k] = {first}({x}) * rhs[{j}][k];" if j == 0 else
+        lines.append((f"            acc[k] = {first}{x} * rhs[{j}][k];" if j == 0 else
                       f"            acc[k] = {macro}({x}, rhs[{j}][k], acc[k]);", None))
     return lines + [(f"        for (int k = 0; k < {p.cols}; ++k)", None), ("            res[i][k] = acc[k];", None),
                     ("    }", None), ("}", None)]

@@ -63,11 +63,11 @@ class Product:
 
     def ops(self, stride: int) -> dict:
         """What the emitted loops compute over b's rows padded to `stride` (rdm.emit.product): per row
-        and padded column, one product, inner - 1 fused multiply-adds, and |scale| times each term
-        where that is not 1 (a negative scale folded into the signs)."""
+        and padded column, one product and inner - 1 fused multiply-adds; |scale| times each element
+        of a where that is not 1 (a negative scale folded into the signs)."""
         terms = self.rows * self.inner * stride
         fused = terms - self.rows * stride
-        scaled = terms if abs(self.scale) != 1.0 else 0
+        scaled = self.rows * self.inner if abs(self.scale) != 1.0 else 0
         negated = self.rows * stride if self.scale < 0 else 0
         return {"add": fused + negated, "mul": terms + scaled, "fma": fused}
 
