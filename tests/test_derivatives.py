@@ -1,6 +1,7 @@
-"""inverse_dynamics_derivatives and forward_dynamics_derivatives (rdm/derive/derivatives.py) against
-central differences of the compiled inverse_dynamics / forward_dynamics and against Pinocchio's
-computeRNEADerivatives / computeABADerivatives, every robot with both back-ends."""
+"""inverse_dynamics_derivatives, forward_dynamics_derivatives and tool_acceleration_derivatives
+(rdm/derive/derivatives.py) against central differences of the compiled inverse_dynamics /
+forward_dynamics / jacobian and jacobian_dot_qd and against Pinocchio's computeRNEADerivatives /
+computeABADerivatives / getFrameAccelerationDerivatives, every robot with both back-ends."""
 from __future__ import annotations
 
 import numpy as np
@@ -95,6 +96,49 @@ def test_against_pinocchio_rnea_and_aba_derivatives(robot):
         assert rel_err(dq, dq_p + Minv @ J.T @ dfext) < PIN_TOL
         assert rel_err(dqd, dv_p) < PIN_TOL
         assert rel_err(dtau, Minv) < PIN_TOL
+
+
+def test_tool_acceleration_derivatives_are_the_differences_of_the_tool_acceleration(robot):
+    """xdd = J qdd + J-dot q-dot of the compiled jacobian and jacobian_dot_qd, differenced."""
+    for q, qd, qdd, _ in _states(robot):
+        def xdd(q, qd):
+            return robot.jacobian(q) @ qdd + robot.jacobian_dot_qd(q, qd)
+        dq, dqd = robot.tool_acceleration_derivatives(q, qd, qdd)
+        assert dq.shape == dqd.shape == (6, robot.n)
+        assert rel_err(dq, _central(lambda x: xdd(x, qd), q)) < FD_TOL
+        assert rel_err(dqd, _central(lambda x: xdd(q, x), qd)) < FD_TOL
+        dq0, dqd0 = robot.tool_acceleration_derivatives(q, qd, np.zeros(robot.n))
+        assert rel_err(dqd0, _central(lambda x: robot.jacobian_dot_qd(q, x), qd)) < FD_TOL
+
+
+def test_tool_acceleration_derivatives_against_pinocchio(robot):
+    """Pinocchio's getFrameAccelerationDerivatives / getFrameVelocityDerivatives in the tool frame
+    (LOCAL): the classical acceleration there is c = a + w x v, and rdm's xdd = R c, whose q-partials
+    add R [w_k]x c, w_k the tool frame's angular Jacobian column (its own axes)."""
+    pin = pytest.importorskip("pinocchio")
+    import reference as ref
+    pm = ref.pinocchio_model(robot.model)
+    pd = pm.createData()
+    tool, LOCAL = pm.getFrameId("tool"), pin.ReferenceFrame.LOCAL
+    for q, qd, qdd, _ in _states(robot):
+        pin.computeForwardKinematicsDerivatives(pm, pd, q, qd, qdd)
+        pin.updateFramePlacements(pm, pd)
+        R = pd.oMf[tool].rotation
+        vel, acc = pin.getFrameVelocity(pm, pd, tool, LOCAL), pin.getFrameAcceleration(pm, pd, tool, LOCAL)
+        v_dq, a_dq, a_dv, J = (x.copy() for x in pin.getFrameAccelerationDerivatives(pm, pd, tool, LOCAL))
+        w, v = vel.angular, vel.linear
+        c = np.r_[acc.linear + np.cross(w, v), acc.angular]
+
+        def d_classical(da, dv):          # d (a + w x v) = da + dw x v + w x dv, linear rows
+            return np.r_[da[:3] - ref.skew(v) @ dv[3:] + ref.skew(w) @ dv[:3], da[3:]]
+
+        def world(dc, turn):              # d (R c) = R dc (+ R [w_k]x c for the q-partials)
+            dc = dc + (np.vstack([np.column_stack([np.cross(wk, c[:3]) for wk in J[3:].T]),
+                                  np.column_stack([np.cross(wk, c[3:]) for wk in J[3:].T])]) if turn else 0.0)
+            return np.r_[R @ dc[:3], R @ dc[3:]]
+        dq, dqd = robot.tool_acceleration_derivatives(q, qd, qdd)
+        assert rel_err(dq, world(d_classical(a_dq, v_dq), True)) < PIN_TOL
+        assert rel_err(dqd, world(d_classical(a_dv, J), False)) < PIN_TOL
 
 
 FUNCTIONS = ["inverse_dynamics", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives"]

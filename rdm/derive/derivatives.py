@@ -102,7 +102,7 @@ class Tangents:
         return Dual(B.var(B.cos(x.v)), {k: neg(mul(s, t)) for k, t in x.d.items()})
 
 
-def _partials(ys, directions) -> list:
+def partials(ys, directions) -> list:
     """Rows y, columns the directions: [[d y_i / d x_k]]."""
     return [[Dual.of(y).d.get(k, 0.0) for k in directions] for y in ys]
 
@@ -125,7 +125,7 @@ def dtau_dq(ch, B, q, qd, qdd, w) -> list:
     turned = [Vec3(Dual(v[c], {j: d[c] for j, d in derivs.items()}) for c in range(3))
               for v in (fe, ne) for derivs in [{j: v.cross(z) for j, z in axes.items()}]]
     tau = rnea(ch, T, JointTrig(ch, T, T.seed(q, 0)), qd=T.const(qd), qdd=T.const(qdd), wrench_n=turned)
-    return _partials(tau, range(ch.n))
+    return partials(tau, range(ch.n))
 
 
 def inverse_dynamics_derivatives(ch, B, q, qd, qdd, w):

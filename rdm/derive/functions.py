@@ -10,7 +10,7 @@ from .. import ir
 from .algebra import add, mul, var_vec, vsub
 from .chain import Chain
 from .coriolis import coriolis_matrix
-from .derivatives import FD_PRODUCTS, forward_dynamics_derivatives, inverse_dynamics_derivatives
+from .derivatives import FD_PRODUCTS, Tangents, forward_dynamics_derivatives, inverse_dynamics_derivatives, partials
 from .dynamics import cholesky_solve, gravity, inverse_dynamics, mass_matrix, rnea
 from .kinematics import JointTrig, frames, jacobian_columns, link_frames, link_motion
 from .levels import steps
@@ -112,6 +112,17 @@ def d_jdot(ch, B, q, qd):
 def d_pose_jac_jdot(ch, B, q, qd):
     trig, Rs, Rt, pt, Jv, Jw = _jacobian(ch, B, q)
     return [pt, _flat(Rt), _flat(_jac_rows(Jv, Jw)), steps(ch).jacobian_dot_qd(ch, B, trig, Rs, Jv, Jw, qd)]
+
+
+def d_tool_acc_derivs(ch, B, q, qd, qdd):
+    """[d xdd / d q, d xdd / d qd] of the tool acceleration xdd = J(q) qdd + J-dot q-dot (5.2.8, 5.2.11)
+    by the tangents of q (directions 0..n-1) and qd (n..2n-1) through the derivation of both."""
+    n = ch.n
+    T = Tangents(B)
+    trig, Rs, _, _, Jv, Jw = _jacobian(ch, T, T.seed(q, 0))
+    jdqd = steps(ch).jacobian_dot_qd(ch, T, trig, Rs, Jv, Jw, T.seed(qd, n))
+    xdd = [add(a, *[mul(J, x) for J, x in zip(row, qdd)]) for row, a in zip(_jac_rows(Jv, Jw), jdqd)]
+    return [_flat(partials(xdd, range(n))), _flat(partials(xdd, range(n, 2 * n)))]
 
 
 def _link_frames(ch, B, q):
@@ -273,6 +284,14 @@ SPECS = [
          "products by M^-1 in loops.",
          products=FD_PRODUCTS,
          scratch=lambda n: [Port("dtau_dq", (n, n), "d tau / d q at qdd = FD"), Port("C", (n, n), "C(q, qd), the Christoffel matrix")]),
+    Spec("tool_acceleration_derivatives", "5.2.8-5.2.11, differentiated",
+         lambda n: [_q(n), _qd(n), _vec("qdd", n, "joint accelerations")],
+         lambda n: [Port("dxdd_dq", (6, n), "6 x n d xdd / d q, row-major (rows [linear; angular])"),
+                    Port("dxdd_dqd", (6, n), "6 x n d xdd / d qd, row-major")],
+         d_tool_acc_derivs,
+         "Partial derivatives of the tool acceleration xdd = J qdd + J-dot q-dot (linear then angular, base "
+         "axes) with respect to q and qd, by tangent-mode differentiation of the Jacobian and J-dot q-dot "
+         "derivations; d xdd / d qdd is J (jacobian). At qdd = 0: the derivatives of jacobian_dot_qd."),
     _regressor_spec(False),
     Spec("angle_axis_rates", "ddAA2alpha, Appendix C (C.3-C.22)",
          lambda n: [_vec("K", 3, "angle-axis vector k theta"), _vec("Kd", 3, "its first derivative"),
