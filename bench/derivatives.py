@@ -8,6 +8,10 @@ What each computes: rdm's `inverse_dynamics_derivatives(q, qd, qdd)` gives d tau
 (n x n each); Pinocchio's computeRNEADerivatives(q, v, a) gives those and d tau / d a = M.
 rdm's `forward_dynamics_derivatives(q, qd, tau)` gives d qdd / d q, d qdd / d qd and M^-1;
 Pinocchio's computeABADerivatives(q, v, tau) the same (M^-1's upper triangle). Both sides at wrench 0.
+rdm's `tool_acceleration_derivatives(q, qd, qdd)` gives d xdd / d q and d xdd / d qd of the tool's
+classical acceleration xdd = J qdd + J-dot q-dot in world axes; Pinocchio's
+computeForwardKinematicsDerivatives(q, v, a) + getFrameAccelerationDerivatives(tool, LOCAL) the
+spatial acceleration's in the tool frame (the conversion to rdm's form, checked, is not timed).
 """
 from __future__ import annotations
 
@@ -17,9 +21,10 @@ import time
 from . import harness, pinmodel, pinocchio_cpp
 from .common import BUILD, ROOT, log
 
-FUNCTIONS = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives")
+FUNCTIONS = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives", "tool_acceleration_derivatives")
 PIN = {f: pinocchio_cpp.NAMES[f][0] for f in FUNCTIONS}
-TARGET = 3.0          # issue 11: Pinocchio / rdm >= 3x for both on REDIESTRO, in the same run
+TARGET = 3.0          # issue 11: Pinocchio / rdm >= 3x for both dynamics derivatives on REDIESTRO, in the same run
+TARGETED = FUNCTIONS[:2]
 
 
 def measure(repeats: int, target_us: float, rounds: int) -> dict:
@@ -51,7 +56,7 @@ def measure(repeats: int, target_us: float, rounds: int) -> dict:
         pools = harness.write_pools(model, BUILD / "pools" / model.name)
         mfile = pinmodel.write(model, BUILD / "pinocchio" / f"{model.name}.txt")
         chk = {k: v for k, v in pinocchio_cpp.check(pin_exe, model, mfile, full).items() if "Derivatives" in k}
-        if len(chk) != 2 or max(chk.values()) > 1e-8:
+        if len(chk) != len(FUNCTIONS) or max(chk.values()) > 1e-8:
             raise RuntimeError(f"{model.name}: derivatives check against Pinocchio failed: {chk}")
         rs = []
         for _ in range(rounds):

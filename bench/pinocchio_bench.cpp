@@ -18,8 +18,10 @@
 #include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/frames-derivatives.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/kinematics-derivatives.hpp>
 #include <pinocchio/algorithm/regressor.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
@@ -160,6 +162,18 @@ int main(int argc, char **argv)
         print("ddq_dq", data.ddq_dq);
         print("ddq_dv", data.ddq_dv);
         print("Minv", data.Minv);
+        // the tool's spatial velocity / acceleration and their derivatives, its own frame (LOCAL)
+        pin::Data::Matrix6x v_dq(6, n), a_dq(6, n), a_dv(6, n), a_da(6, n);
+        v_dq.setZero(); a_dq.setZero(); a_dv.setZero(); a_da.setZero();
+        pin::computeForwardKinematicsDerivatives(model, data, q, v, a);
+        pin::getFrameAccelerationDerivatives(model, data, tool, pin::LOCAL, v_dq, a_dq, a_dv, a_da);
+        print("fa_v_dq", v_dq);
+        print("fa_a_dq", a_dq);
+        print("fa_a_dv", a_dv);
+        print("fa_J", a_da);
+        print("fa_R", pin::updateFramePlacement(model, data, tool).rotation());
+        print("fa_v", pin::getFrameVelocity(model, data, tool, pin::LOCAL).toVector().transpose());
+        print("fa_a", pin::getFrameAcceleration(model, data, tool, pin::LOCAL).toVector().transpose());
         return 0;
     }
     if (mode != "time") fail("mode must be check or time");
@@ -201,5 +215,11 @@ int main(int argc, char **argv)
           data.dtau_dq(0, n - 1));
     BENCH("pinocchio", "computeABADerivatives", pin::computeABADerivatives(model, data, QK, VK, TK),
           data.ddq_dq(0, n - 1));
+    pin::Data::Matrix6x vq(6, n), aq(6, n), av(6, n), aa(6, n);
+    vq.setZero(); aq.setZero(); av.setZero(); aa.setZero();
+    BENCH("pinocchio", "frameAccelerationDerivatives",
+          (pin::computeForwardKinematicsDerivatives(model, data, QK, VK, AK),
+           pin::getFrameAccelerationDerivatives(model, data, tool, pin::LOCAL, vq, aq, av, aa)),
+          aq(0, n - 1) + av(0, n - 1));
     return 0;
 }

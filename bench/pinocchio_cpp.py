@@ -31,7 +31,28 @@ NAMES = {  # rdm function -> (Pinocchio timing name, what it runs)
                                      "dtau/dv (and M)"),
     "forward_dynamics_derivatives": ("computeABADerivatives", "computeABADerivatives(q, v, tau): dqdd/dq, "
                                      "dqdd/dv, M^-1 (upper triangle)"),
+    "tool_acceleration_derivatives": ("frameAccelerationDerivatives", "computeForwardKinematicsDerivatives(q, v, a) "
+                                      "+ getFrameAccelerationDerivatives(tool, LOCAL): the tool's spatial "
+                                      "acceleration's derivatives in its own frame (`classical_world` on top, "
+                                      "not timed, gives rdm's classical acceleration in world axes)"),
 }
+
+
+def classical_world(R, v, a, v_dq, a_dq, a_dv, J):
+    """(d xdd / d q, d xdd / d qd) of rdm's tool_acceleration_derivatives from Pinocchio's LOCAL frame
+    quantities (spatial velocity v and acceleration a as [linear; angular], their derivatives, the frame
+    Jacobian J, the rotation R): the classical acceleration there is c = a + w x v, xdd = R c, and the
+    q-partials of R c add R [w_k]x c, w_k the angular Jacobian column (the frame's own axes)."""
+    def skew(x):
+        return np.array([[0.0, -x[2], x[1]], [x[2], 0.0, -x[0]], [-x[1], x[0], 0.0]])
+    lin, ang = v[:3], v[3:]
+    c = np.r_[a[:3] + np.cross(ang, lin), a[3:]]
+
+    def d_classical(da, dv):          # d (a + w x v) = da + dw x v + w x dv, linear rows
+        return np.r_[da[:3] - skew(lin) @ dv[3:] + skew(ang) @ dv[:3], da[3:]]
+    turn = np.r_[np.cross(J[3:].T, c[:3]).T, np.cross(J[3:].T, c[3:]).T]
+    dq, dqd = d_classical(a_dq, v_dq) + turn, d_classical(a_dv, J)
+    return tuple(np.r_[R @ d[:3], R @ d[3:]] for d in (dq, dqd))
 
 
 def pin_version() -> str:
@@ -98,6 +119,12 @@ def check(exe: Path, model, model_file: Path, robot, seed: int = 5) -> dict:
         dq, dv, dt = robot.forward_dynamics_derivatives(q, qd, tau)
         pairs["computeABADerivatives vs forward_dynamics_derivatives"] = (
             np.r_[out["ddq_dq"], out["ddq_dv"], out["Minv"]], np.r_[dq.ravel(), dv.ravel(), dt.ravel()])
+    if "tool_acceleration_derivatives" in getattr(robot, "manifest", {}).get("functions", {}):
+        want = classical_world(out["fa_R"].reshape(3, 3), out["fa_v"], out["fa_a"],
+                               *(out[f"fa_{k}"].reshape(6, n) for k in ("v_dq", "a_dq", "a_dv", "J")))
+        got = robot.tool_acceleration_derivatives(q, qd, qdd)
+        pairs["frameAccelerationDerivatives vs tool_acceleration_derivatives"] = (
+            np.concatenate([x.ravel() for x in want]), np.concatenate([x.ravel() for x in got]))
     return {k: float(np.max(np.abs(x - y)) / max(1.0, float(np.max(np.abs(y))))) for k, (x, y) in pairs.items()}
 
 

@@ -587,7 +587,7 @@ def sweep_section(R):
 
 
 def derivatives_section(R):
-    from .derivatives import FUNCTIONS, PIN, TARGET, __doc__ as what
+    from .derivatives import FUNCTIONS, PIN, TARGET, TARGETED, __doc__ as what
     G = R.get("derivatives")
     if not G:
         return []
@@ -601,13 +601,13 @@ def derivatives_section(R):
         g = G[name]
         for f in FUNCTIONS:
             r, pn = g["timing"][f"rdm:{f}"]["ns"], g["timing"][f"pinocchio:{PIN[f]}"]["ns"]
-            target = name == "rediestro"
+            target = name == "rediestro" and f in TARGETED
             out.append(f"| {name} | {g['dof']} | `{f}` | {_ops(g['ops'][f])} | {_ops(g['ops_sympy'][f])} | "
                        f"{g['derive_seconds'][f]:.2f} | {_ns(r)} | `{PIN[f]}` | {_ns(pn)} | **{pn / r:.2f}×** | "
                        + (f"≥ {TARGET:g}× | {_yes(pn / r >= TARGET)} |" if target else "— | — |"))
     worst = max(G[k]["check_pinocchio"] for k in robots)
     compile_s = ", ".join(f"{k} {G[k]['compile_seconds']:.2f} s" for k in robots)
-    out += ["", "Checked before timing: both functions against Pinocchio's at a random state, worst relative "
+    out += ["", "Checked before timing: every function against Pinocchio's at a random state, worst relative "
             f"error {worst:.1e}" + (f" (measured {G['measured_at']})" if G.get("measured_at") else "")
             + f". gcc on each derivatives-only module (the cffi build): {compile_s}.", ""]
     return out

@@ -113,32 +113,21 @@ def test_tool_acceleration_derivatives_are_the_differences_of_the_tool_accelerat
 
 def test_tool_acceleration_derivatives_against_pinocchio(robot):
     """Pinocchio's getFrameAccelerationDerivatives / getFrameVelocityDerivatives in the tool frame
-    (LOCAL): the classical acceleration there is c = a + w x v, and rdm's xdd = R c, whose q-partials
-    add R [w_k]x c, w_k the tool frame's angular Jacobian column (its own axes)."""
+    (LOCAL), turned into the classical acceleration in world axes (bench.pinocchio_cpp.classical_world)."""
     pin = pytest.importorskip("pinocchio")
     import reference as ref
+    from bench.pinocchio_cpp import classical_world
     pm = ref.pinocchio_model(robot.model)
     pd = pm.createData()
     tool, LOCAL = pm.getFrameId("tool"), pin.ReferenceFrame.LOCAL
     for q, qd, qdd, _ in _states(robot):
         pin.computeForwardKinematicsDerivatives(pm, pd, q, qd, qdd)
-        pin.updateFramePlacements(pm, pd)
-        R = pd.oMf[tool].rotation
-        vel, acc = pin.getFrameVelocity(pm, pd, tool, LOCAL), pin.getFrameAcceleration(pm, pd, tool, LOCAL)
         v_dq, a_dq, a_dv, J = (x.copy() for x in pin.getFrameAccelerationDerivatives(pm, pd, tool, LOCAL))
-        w, v = vel.angular, vel.linear
-        c = np.r_[acc.linear + np.cross(w, v), acc.angular]
-
-        def d_classical(da, dv):          # d (a + w x v) = da + dw x v + w x dv, linear rows
-            return np.r_[da[:3] - ref.skew(v) @ dv[3:] + ref.skew(w) @ dv[:3], da[3:]]
-
-        def world(dc, turn):              # d (R c) = R dc (+ R [w_k]x c for the q-partials)
-            dc = dc + (np.vstack([np.column_stack([np.cross(wk, c[:3]) for wk in J[3:].T]),
-                                  np.column_stack([np.cross(wk, c[3:]) for wk in J[3:].T])]) if turn else 0.0)
-            return np.r_[R @ dc[:3], R @ dc[3:]]
+        R = pin.updateFramePlacement(pm, pd, tool).rotation
+        v, a = (x.vector for x in (pin.getFrameVelocity(pm, pd, tool, LOCAL), pin.getFrameAcceleration(pm, pd, tool, LOCAL)))
+        dq_p, dqd_p = classical_world(R, v, a, v_dq, a_dq, a_dv, J)
         dq, dqd = robot.tool_acceleration_derivatives(q, qd, qdd)
-        assert rel_err(dq, world(d_classical(a_dq, v_dq), True)) < PIN_TOL
-        assert rel_err(dqd, world(d_classical(a_dv, J), False)) < PIN_TOL
+        assert rel_err(dq, dq_p) < PIN_TOL and rel_err(dqd, dqd_p) < PIN_TOL
 
 
 FUNCTIONS = ["inverse_dynamics", "forward_dynamics", "inverse_dynamics_derivatives", "forward_dynamics_derivatives"]
@@ -179,7 +168,9 @@ def test_bench_report_section_rates_rediestro_against_the_target():
     g = {"dof": 7, "ops": dict.fromkeys(bd.FUNCTIONS, ops), "ops_sympy": dict.fromkeys(bd.FUNCTIONS, ops),
          "derive_seconds": dict.fromkeys(bd.FUNCTIONS, 0.5), "compile_seconds": 1.0, "check_pinocchio": 1e-15,
          "timing": {"rdm:inverse_dynamics_derivatives": {"ns": 100.0}, "rdm:forward_dynamics_derivatives": {"ns": 200.0},
-                    "pinocchio:computeRNEADerivatives": {"ns": 400.0}, "pinocchio:computeABADerivatives": {"ns": 500.0}}}
+                    "rdm:tool_acceleration_derivatives": {"ns": 100.0},
+                    "pinocchio:computeRNEADerivatives": {"ns": 400.0}, "pinocchio:computeABADerivatives": {"ns": 500.0},
+                    "pinocchio:frameAccelerationDerivatives": {"ns": 150.0}}}
     rows = [r for r in report.derivatives_section({"derivatives": {"rediestro": g, "planar3": g}}) if r.startswith("| ")]
     assert rows[1].endswith("| **4.00×** | ≥ 3× | yes |") and rows[2].endswith("| **2.50×** | ≥ 3× | **no** |")
-    assert rows[3].endswith("| **4.00×** | — | — |")
+    assert rows[3].endswith("| **1.50×** | — | — |") and rows[4].endswith("| **4.00×** | — | — |")
