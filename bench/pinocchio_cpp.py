@@ -137,6 +137,7 @@ def time_all(exe: Path, model_file: Path, pooldir: Path, repeats: int, target_us
 class NumericRobot:
     """rdm's derivations evaluated in plain floats (the 'numeric' back-end): the reference for the
     Pinocchio model of a synthetic chain, whose kernels are not compiled into an extension."""
+    manifest: dict = {}          # no build: `check` compares the kernels every robot has
 
     def __init__(self, model):
         from rdm.derive.chain import chain

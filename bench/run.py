@@ -84,7 +84,8 @@ def main(argv=None) -> int:
     ap.add_argument("--no-scale", action="store_true")
     ap.add_argument("--no-pinocchio", action="store_true")
     ap.add_argument("--sympy-limit", type=float, default=150.0, help="seconds per sympy generation")
-    ap.add_argument("--compile-limit", type=float, default=150.0, help="seconds per scale-study compile")
+    ap.add_argument("--compile-limit", type=float, default=600.0,
+                    help="seconds per scale-study compile (n = 30 with the derivative kernels: 20 MB of C)")
     ap.add_argument("--report-only", action="store_true", help="rewrite the report from bench/build/results.json")
     ap.add_argument("--only", type=lambda v: v.split(","), metavar="PIECES",
                     help=f"run only these pieces ({', '.join(PIECES)}), merged into the last results")
