@@ -594,16 +594,21 @@ def derivatives_section(R):
     out = ["## Derivatives of the dynamics against Pinocchio (issue 11)", "",
            " ".join(what.split("\n\n")[1].split()) + " Each robot's derivatives-only build is generated fresh "
            "(casadi, default level); ns as in the speed table (same loop, same pools, best of the rounds).", "",
+           "Per round: Pinocchio / rdm of each round's medians (rdm's harness, then Pinocchio's program, "
+           "back to back), the spread the machine gives.", "",
            "| robot | n | function | ops casadi | ops sympy | derive s | rdm ns | Pinocchio | Pinocchio ns "
-           "| Pinocchio / rdm | target | met? |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "| Pinocchio / rdm | per round | target | met? |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     robots = [k for k in G if k != "measured_at"]
     for name in robots:
         g = G[name]
         for f in FUNCTIONS:
-            r, pn = g["timing"][f"rdm:{f}"]["ns"], g["timing"][f"pinocchio:{PIN[f]}"]["ns"]
+            mine, theirs = g["timing"][f"rdm:{f}"], g["timing"][f"pinocchio:{PIN[f]}"]
+            r, pn = mine["ns"], theirs["ns"]
+            per = [b / a for a, b in zip(mine.get("rounds", []), theirs.get("rounds", []))]
+            spread = f"{min(per):.2f}–{max(per):.2f}" if per else "—"
             target = name == "rediestro" and f in TARGETED
             out.append(f"| {name} | {g['dof']} | `{f}` | {_ops(g['ops'][f])} | {_ops(g['ops_sympy'][f])} | "
-                       f"{g['derive_seconds'][f]:.2f} | {_ns(r)} | `{PIN[f]}` | {_ns(pn)} | **{pn / r:.2f}×** | "
+                       f"{g['derive_seconds'][f]:.2f} | {_ns(r)} | `{PIN[f]}` | {_ns(pn)} | **{pn / r:.2f}×** | {spread} | "
                        + (f"≥ {TARGET:g}× | {_yes(pn / r >= TARGET)} |" if target else "— | — |"))
     worst = max(G[k]["check_pinocchio"] for k in robots)
     compile_s = ", ".join(f"{k} {G[k]['compile_seconds']:.2f} s" for k in robots)

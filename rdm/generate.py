@@ -33,11 +33,13 @@ from .symbolic import get_backend
 
 DEFAULT_OUT = Path("generated")
 KEEP_BUILDS = 6
-# Above this many joints a request is refused unless forced: estimate_seconds gives ~102 s for every
+# Above this many joints a request is refused unless forced: estimate_seconds gives ~29 min for every
 # function with CasADi at n = 50 (and gcc's share grows faster than n^2 beyond the study's n = 30).
 MAX_DOF = 50
-_DERIVE_S_30 = {"casadi": 3.8, "sympy": 35.0}      # bench/REPORT.md's scale study, n = 30
-_COMPILE_S_30 = 36.3
+# bench/REPORT.md's scale study, n = 30: sympy and gcc were stopped at their limits (150 s, 600 s), so
+# these are lower bounds; the three derivative kernels are 14.5 of the 20.4 MB of C
+_DERIVE_S_30 = {"casadi": 25.2, "sympy": 150.0}
+_COMPILE_S_30 = 600.0
 SOLVES_M = ("forward_dynamics", "forward_dynamics_derivatives")   # refused where M(q) is singular
 REQUIRED = ("robot", "dof", "backend", "level", "module", "extension", "build_key", "functions")
 
@@ -83,8 +85,8 @@ class Progress:
 
 def estimate_seconds(dof: int, backend: str) -> tuple[float, float]:
     """(derive, compile) seconds for every function of a `dof`-joint chain: bench/REPORT.md's scale
-    study (at n = 30 CasADi derives in 3.8 s, sympy in 35 s, gcc -O2 compiles in 36 s), scaled as n^2
-    like the op count and the code size."""
+    study (at n = 30 CasADi derives in 25 s, sympy in over 150 s, gcc -O2 compiles in over 600 s),
+    scaled as n^2 like the op count and the code size."""
     scale = (dof / 30) ** 2
     return _DERIVE_S_30[backend] * scale, _COMPILE_S_30 * scale
 

@@ -172,5 +172,9 @@ def test_bench_report_section_rates_rediestro_against_the_target():
                     "pinocchio:computeRNEADerivatives": {"ns": 400.0}, "pinocchio:computeABADerivatives": {"ns": 500.0},
                     "pinocchio:frameAccelerationDerivatives": {"ns": 150.0}}}
     rows = [r for r in report.derivatives_section({"derivatives": {"rediestro": g, "planar3": g}}) if r.startswith("| ")]
-    assert rows[1].endswith("| **4.00×** | ≥ 3× | yes |") and rows[2].endswith("| **2.50×** | ≥ 3× | **no** |")
-    assert rows[3].endswith("| **1.50×** | — | — |") and rows[4].endswith("| **4.00×** | — | — |")
+    assert rows[1].endswith("| **4.00×** | — | ≥ 3× | yes |") and rows[2].endswith("| **2.50×** | — | ≥ 3× | **no** |")
+    assert rows[3].endswith("| **1.50×** | — | — | — |") and rows[4].endswith("| **4.00×** | — | — | — |")
+    g["timing"] = {**g["timing"], "rdm:inverse_dynamics_derivatives": {"ns": 100.0, "rounds": [100.0, 120.0]},
+                   "pinocchio:computeRNEADerivatives": {"ns": 400.0, "rounds": [400.0, 300.0]}}
+    rows = [r for r in report.derivatives_section({"derivatives": {"rediestro": g}}) if r.startswith("| ")]
+    assert rows[1].endswith("| **4.00×** | 2.50–4.00 | ≥ 3× | yes |")
