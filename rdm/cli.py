@@ -103,12 +103,17 @@ def _generate_arguments(p):
                         "see rdm/derive/chain.py")
     p.add_argument("--regressor-friction", action="store_true",
                    help="the regressor with 2n friction columns FV<j> (qd_j), FC<j> (sgn qd_j) (its own build)")
+    p.add_argument("--functions", default=None, metavar="NAME[,NAME...]",
+                   help="build only these functions of the API (default all; e.g. without the derivative "
+                        "kernels for a long chain; its own build)")
 
 
 def _generate(a):
     from .generate import read_manifest
     from .loader import generate_robot
-    model, d = generate_robot(_robot(a), a.backend, a.out, a.quiet, a.level, a.force, a.regressor_friction)
+    functions = None if a.functions is None else [f.strip() for f in a.functions.split(",") if f.strip()]
+    model, d = generate_robot(_robot(a), a.backend, a.out, a.quiet, a.level, a.force, a.regressor_friction,
+                              functions=functions)
     m = read_manifest(d)
     print(f"rdm: {model.name}: {len(m['functions'])} functions in {d.parent.parent / model.name} "
           f"({m['backend']}, key {m['build_key']})")

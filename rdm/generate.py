@@ -97,7 +97,8 @@ def generate(model: RobotModel, backend: str = "casadi", out: Path = DEFAULT_OUT
     """Generate, compile and publish the module of `model`; returns its (absolute) build directory.
 
     A build with the same key that verifies is reused as is (no work); a damaged one is rebuilt and
-    replaced. `functions` limits the build to some of the API (benchmarks); such a build is keyed
+    replaced. `functions` limits the build to some of the API (benchmarks, or a long chain without the
+    derivative kernels; `api_subset`); such a build is keyed
     apart from the full one, as is each optimisation `level` (rdm.derive.chain.LEVELS). A robot of
     more than MAX_DOF joints is refused unless `force`. `regressor_friction` adds the 2n friction columns
     FV, FC to the regressor (keyed apart). If M(q) is singular (rdm.checks.singular_joints) the
@@ -105,6 +106,8 @@ def generate(model: RobotModel, backend: str = "casadi", out: Path = DEFAULT_OUT
     `source` (the description's path) names the description in errors; only its base name reaches the C."""
     if level not in LEVELS:
         raise RdmInputError("level", f"must be one of {', '.join(map(str, LEVELS))}, got {level!r}")
+    if functions is not None:
+        functions = api_subset(functions)
     get_backend(backend)            # fail early on an unknown back-end
     where = _shown(source or model.name)
     derive_s, compile_s = estimate_seconds(model.dof, backend)
@@ -122,6 +125,17 @@ def generate(model: RobotModel, backend: str = "casadi", out: Path = DEFAULT_OUT
         if e.source is None:
             raise RdmInputError(e.field, e.problem, where) from None
         raise
+
+
+def api_subset(names) -> list:
+    """`names` (the functions a build is limited to) in the API's order, each once; an unknown name or
+    none at all is refused."""
+    names = list(names)
+    unknown = [f for f in names if f not in BY_NAME]
+    if unknown or not names:
+        raise RdmInputError("functions", (f"unknown function {unknown[0]!r}" if unknown else "names no function")
+                            + f" (the API's: {', '.join(BY_NAME)})")
+    return [s.name for s in SPECS if s.name in names]
 
 
 def _shown(path) -> str:

@@ -238,12 +238,12 @@ class Robot:
 
 def generate_robot(robot, backend: str = "casadi", out=None, quiet: bool = True, level: int = gen.DEFAULT_LEVEL,
                    force: bool = False, regressor_friction: bool = False, tip: str | None = None,
-                   base: str | None = None):
+                   base: str | None = None, functions=None):
     """(model, build directory) of a robot (a description file, a URDF with `tip` and optionally
     `base` selecting its chain: `rdm.urdf.resolve`, a bundled robot's name or a RobotModel), generated
     into `out` (default `default_out`) unless cached; `force` lets generation exceed
     rdm.generate.MAX_DOF joints; `regressor_friction` adds the friction columns to the regressor (its
-    own build)."""
+    own build); `functions` limits the build to those of the API (default all; its own build)."""
     robot = resolve(robot, tip, base)
     if isinstance(robot, RobotModel):
         model, source = robot, robot.name
@@ -252,12 +252,12 @@ def generate_robot(robot, backend: str = "casadi", out=None, quiet: bool = True,
         model, source = load_model(robot), str(robot)
     out = Path(out).resolve() if out is not None else default_out(robot)
     return model, gen.generate(model, backend=backend, out=out, quiet=quiet, source=source, level=level,
-                               force=force, regressor_friction=regressor_friction)
+                               force=force, regressor_friction=regressor_friction, functions=functions)
 
 
 def load(robot, backend: str = "casadi", out=None, quiet: bool = True, level: int = gen.DEFAULT_LEVEL,
          force: bool = False, regressor_friction: bool = False, tip: str | None = None,
-         base: str | None = None) -> Robot:
+         base: str | None = None, functions=None) -> Robot:
     """Load a robot, generating and compiling its kernels if needed (cached; `generate_robot`).
 
     `robot` is a description file, a URDF (`tip` its tool link, `base` its base link, default the
@@ -265,5 +265,7 @@ def load(robot, backend: str = "casadi", out=None, quiet: bool = True, level: in
     (`bundled_robots()`) or a RobotModel; `out` the generated/ folder (default `default_out`); `level`
     one of rdm.derive.chain.LEVELS (default DEFAULT_LEVEL, everything); `force` allows more than rdm.generate.MAX_DOF joints;
     `regressor_friction` builds the regressor with the 2n friction columns FV (qd_j), FC (sgn(qd_j))
-    after theta's, their values the motors' viscous and coulomb (keyed apart: its own cache entry)."""
-    return Robot(*generate_robot(robot, backend, out, quiet, level, force, regressor_friction, tip, base))
+    after theta's, their values the motors' viscous and coulomb (keyed apart: its own cache entry);
+    `functions` builds only those of the API (names as in the README's table, e.g. all but the
+    derivative kernels for a long chain; keyed apart)."""
+    return Robot(*generate_robot(robot, backend, out, quiet, level, force, regressor_friction, tip, base, functions))

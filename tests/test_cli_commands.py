@@ -106,3 +106,28 @@ def test_demo_rediestro(tmp_path):
     cond = float(re.search(r"cond\(J, linear rows / L\) = (\S+)", text).group(1))
     assert 1.0 <= cond < 1.01, f"the isotropic configuration's condition number is {cond}"
     assert (tmp_path / "runs" / "table5-3" / "summary.json").is_file()
+
+
+def test_generate_functions_builds_just_those(tmp_path):
+    """`rdm generate --functions` (and rdm.load(functions=...)): only those kernels, in the API's order,
+    keyed apart from the full build; they agree with the full build's."""
+    import rdm
+    out = tmp_path / "gen"
+    _rdm("generate", "planar3", "--functions", "jacobian, inverse_dynamics,jacobian", "--out", str(out), "--quiet",
+         cwd=tmp_path)
+    assert list(_manifest(out, "planar3")["functions"]) == ["jacobian", "inverse_dynamics"]
+    part = rdm.load("planar3", out=out, functions=["inverse_dynamics"])
+    assert list(part.manifest["functions"]) == ["inverse_dynamics"]
+    full = get_robot("planar3", "casadi")
+    q = np.array([0.3, -0.7, 1.1])
+    assert np.array_equal(part.inverse_dynamics(q, q, q), full.inverse_dynamics(q, q, q))
+
+
+@pytest.mark.parametrize("names, problem", [("jacobian,nope", "unknown function 'nope'"), (",", "names no function")])
+def test_generate_functions_refuses_what_is_not_the_api(tmp_path, names, problem):
+    p = subprocess.run([sys.executable, "-m", "rdm", "generate", "planar3", "--functions", names, "--out",
+                        str(tmp_path / "gen")], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    line, = p.stderr.strip().splitlines()
+    assert f"functions: {problem} (the API's: forward_kinematics, jacobian," in line, line
+    assert not any(tmp_path.iterdir())
