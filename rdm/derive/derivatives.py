@@ -16,12 +16,13 @@ tau(q, qd, qdd(q, qd, tau)) = tau) and d qdd / d tau = M^-1 = L^-T D^-1 L^-1 fro
 factorisation of M (5.2.6-5.2.7). The straight-line code forms M^-1, d tau / d q and C; the two
 products by M^-1 (FD_PRODUCTS) are printed as loops (ir.Product): straight-line they were 21 LDL^T
 solves, 1344 of the kernel's operations and most of its register spills; as loops the C compiler
-vectorises them, and the kernel's time on REDIESTRO fell by 40 % (bench/REPORT.md).
+vectorises them, and the kernel's time on REDIESTRO fell by about 40 % (2557 to about 1500 ns).
 
 Choice, by op counts on REDIESTRO (casadi, after the IR optimisation): tangents of q and qd through
 Newton-Euler 8451 operations, casadi's own differentiation of the same graph 8400 (ca.jacobian,
 forward) and 8436 (reverse, a gradient per row); with d tau / d qd = 2 C instead of the qd tangents 7125
-(planar3 and stanford: 234 and 1721, their tangents alone 153 and 1671). The recursive derivatives of
+(planar3 and stanford: 234 and 1721, their tangents alone 153 and 1671), and 6905 since the tool
+wrench enters with its closed-form tangents (dtau_dq). The recursive derivatives of
 Carpentier & Mansard ("Analytical derivatives of rigid body dynamics algorithms", RSS 2018) were not
 written for the symbolic back-ends: their pair terms are 6-vector dot products of world-frame
 composites, a few thousand operations for n = 7 by our estimate, so not clearly fewer.
