@@ -64,7 +64,7 @@ def _refuse_nonfinite(fn: ir.Function, short: str):
     for k, n in enumerate(fn.nodes):
         if n[0] not in ("in", "const") and any(x in tainted for x in n[1:]):
             tainted.add(k)
-    flat = [f"{name}[{i}]" for name, size in fn.stored() for i in range(size)]
+    flat = _stored_elements(fn)
     reached = [flat[j] for j, k in enumerate(fn.outs) if k in tainted]
     shown = ", ".join(reached[:4]) + (", ..." if len(reached) > 4 else "")
     raise RdmInputError(short, f"a folded constant is {fn.nodes[bad][1]} (reaches {shown or 'no output'}): "
@@ -226,9 +226,9 @@ def _stored_elements(fn: ir.Function) -> list:
 
 def product(p: ir.Product) -> list:
     """[(statement, comment)] of the loops of `p` (ir.Product): row i of the result accumulated in a
-    local vector of b's padded row width, one contiguous loop per term of the sum (written out, so
-    the accumulator stays in vector registers: gcc neither vectorises the rows of a loop over j nor
-    SLP-vectorises it once unrolled)."""
+    local vector of b's padded row width, one contiguous loop per term of the sum (written out: with a
+    loop over j, gcc kept the accumulator scalar and REDIESTRO's forward_dynamics_derivatives ran
+    slower than with the straight-line solves)."""
     a, b, out = (c_identifier(x, "outputs", mixed_case=True) for x in (p.a, p.b, p.out))
     w = lanes(p.cols)
     factor = "" if abs(p.scale) == 1.0 else f"{literal(abs(p.scale))} * "

@@ -107,7 +107,7 @@ def test_tool_acceleration_derivatives_are_the_differences_of_the_tool_accelerat
         assert dq.shape == dqd.shape == (6, robot.n)
         assert rel_err(dq, _central(lambda x: xdd(x, qd), q)) < FD_TOL
         assert rel_err(dqd, _central(lambda x: xdd(q, x), qd)) < FD_TOL
-        dq0, dqd0 = robot.tool_acceleration_derivatives(q, qd, np.zeros(robot.n))
+        _, dqd0 = robot.tool_acceleration_derivatives(q, qd, np.zeros(robot.n))
         assert rel_err(dqd0, _central(lambda x: robot.jacobian_dot_qd(q, x), qd)) < FD_TOL
 
 

@@ -15,8 +15,8 @@ tau, F) (5.2.12 solved for qdd), d qdd / d x = -M^-1 d tau / d x for x = q, qd (
 tau(q, qd, qdd(q, qd, tau)) = tau) and d qdd / d tau = M^-1 = L^-T D^-1 L^-1 from the one LDL^T
 factorisation of M (5.2.6-5.2.7). The straight-line code forms M^-1, d tau / d q and C; the two
 products by M^-1 (FD_PRODUCTS) are printed as loops (ir.Product): straight-line they were 21 LDL^T
-solves, 1344 of the kernel's operations and most of its register spills; as loops the C compiler
-vectorises them, and the kernel's time on REDIESTRO fell by about 40 % (2557 to about 1500 ns).
+solves, 1344 of the kernel's operations; as loops the C compiler vectorises them, and the kernel's
+time on REDIESTRO went from 2557 ns to 1440-1740 ns (one harness, one machine, several runs).
 
 Choice, by op counts on REDIESTRO (casadi, after the IR optimisation): tangents of q and qd through
 Newton-Euler 8451 operations, casadi's own differentiation of the same graph 8400 (ca.jacobian,
@@ -123,8 +123,10 @@ def dtau_dq(ch, B, q, qd, qdd, w) -> list:
             for i in range(j + 1, ch.n):
                 z = trig.pose(ch, i).to_child(z).var(B)
             axes[j] = z
-    turned = [Vec3(Dual(v[c], {j: d[c] for j, d in derivs.items()}) for c in range(3))
-              for v in (fe, ne) for derivs in [{j: v.cross(z) for j, z in axes.items()}]]
+    turned = []
+    for v in (fe, ne):
+        d = {j: v.cross(z) for j, z in axes.items()}
+        turned.append(Vec3([Dual(v[c], {j: t[c] for j, t in d.items()}) for c in range(3)]))
     tau = rnea(ch, T, JointTrig(ch, T, T.seed(q, 0)), qd=T.const(qd), qdd=T.const(qdd), wrench_n=turned)
     return partials(tau, range(ch.n))
 

@@ -37,7 +37,11 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
     level = steps(ch)
     ch = level.link_parameters(ch)
     n = ch.n
-    fe, ne = wrench_n if wrench_n is not None else tool_wrench(ch, B, trig, wrench) if wrench is not None else (None, None)
+    fe = ne = None
+    if wrench_n is not None:
+        fe, ne = wrench_n
+    elif wrench is not None:
+        fe, ne = tool_wrench(ch, B, trig, wrench)
     F, N = [], []
     vd0 = -Vec3(ch.gravity) if gravity else None
     for i, w, wd, vd, point_acceleration in forward_motion(ch, B, trig, level, qd, qdd, vd0):
