@@ -103,9 +103,8 @@ def velocities(ch: Chain, B, trig: JointTrig, qd):
 
 
 def joint_forces(ch: Chain, B, trig: JointTrig, qd, vel):
-    """The backward recursion: for every joint j, in frame j, F_j, F'_j, F1_j, G_j of the module
-    docstring, and the composites they come from: the inertia I^C_j as (m, MS, J), its components' rate
-    I^_j as (MS', J') and the relative momentum h^_j as (n, f); `ch` holds the base parameters."""
+    """The backward recursion: for every joint j, in frame j, (F_j, F1_j, G_j) of the module docstring;
+    `ch` holds the base parameters."""
     n = ch.n
     level = steps(ch)           # its composite step is the mass matrix's; [:2] = (MS, J)
     m = [jt.mass for jt in ch.joints]
@@ -127,8 +126,7 @@ def joint_forces(ch: Chain, B, trig: JointTrig, qd, vel):
         Qn, Qf = qn + hn, qf + hf                                         # Q_j
         F1 = ((Fd[0] + Qn) * 0.5).var(B), ((Fd[1] + Qf) * 0.5).var(B)
         G = ((Fd[0] - Qn) * 0.5).var(B), ((Fd[1] - Qf) * 0.5).var(B)
-        out[j] = SimpleNamespace(F=F, Fd=Fd, F1=F1, G=G, inertia=(m[j], MS[j], J[j]), rate=(rel_ms, rel_J),
-                                 rel_h=rel_h)
+        out[j] = (F, F1, G)
         if j == 0:
             break
         pose = trig.pose(ch, j)
@@ -144,13 +142,12 @@ def joint_forces(ch: Chain, B, trig: JointTrig, qd, vel):
     return out
 
 
-def _frames_from_first(ch: Chain, B, trig: JointTrig, tool=False):
-    """Rotation and origin of every joint frame in joint frame 1 (the chain re-rooted at frame 1), and
-    with `tool` the tool position."""
+def _frames_from_first(ch: Chain, B, trig: JointTrig):
+    """Rotation and origin of every joint frame in joint frame 1 (the chain re-rooted at frame 1)."""
     j0 = replace(ch.joints[0], alpha=0.0, a=0.0, d=0.0, theta=0.0, ca=1.0, sa=0.0)
     view = SimpleNamespace(c=[1.0] + trig.c[1:], s=[0.0] + trig.s[1:], d=[0.0] + trig.d[1:])
-    Rs, ps, _, pt = frames(replace(ch, joints=(j0,) + ch.joints[1:]), B, view)
-    return (Rs, ps, pt) if tool else (Rs, ps)
+    Rs, ps, _, _ = frames(replace(ch, joints=(j0,) + ch.joints[1:]), B, view)
+    return Rs, ps
 
 
 def _carry_force(B, R, p, nf):
@@ -177,12 +174,12 @@ def coriolis_matrix(ch: Chain, B, trig: JointTrig, qd):
         axis = (Z, ZERO3) if jt.revolute else (ZERO3, Z)
         S.append(_carry_motion(B, Rs[j], ps[j], axis))
         Sd.append(_carry_motion(B, Rs[j], ps[j], _axis_motion_rate(jt, *vel[j])))
-        F.append(_carry_force(B, Rs[j], ps[j], forces[j].F))
-        F1.append(_carry_force(B, Rs[j], ps[j], forces[j].F1))
-        G.append(_carry_force(B, Rs[j], ps[j], forces[j].G))
+        F.append(_carry_force(B, Rs[j], ps[j], forces[j][0]))
+        F1.append(_carry_force(B, Rs[j], ps[j], forces[j][1]))
+        G.append(_carry_force(B, Rs[j], ps[j], forces[j][2]))
     C = [[0.0] * n for _ in range(n)]
     for j, jt in enumerate(ch.joints):
-        C[j][j] = _along_axis(jt, *forces[j].F1)
+        C[j][j] = _along_axis(jt, *forces[j][1])
         for i in range(j):
             C[i][j] = dot(S[i], F1[j])
             C[j][i] = add(dot(Sd[i], F[j]), dot(S[i], G[j]))

@@ -34,14 +34,6 @@ def rnea(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=
     wrench may be None (zero); gravity toggles -g at the base. wrench = [f; n] exerted by the robot on
     the environment at the tool point, world axes; or wrench_n, the same already in frame {n} as
     (f, n) (`tool_wrench`). Returns the joint forces (without armature)."""
-    _, wrenches = newton_euler(ch, B, trig, qd, qdd, gravity, wrench, wrench_n)
-    return [nn[2] if jt.revolute else f[2] for jt, (f, nn) in zip(ch.joints, wrenches)]
-
-
-def newton_euler(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True, wrench=None, wrench_n=None):
-    """`rnea`'s two recursions: ([(w, wd, vd)], [(f, n)]), every joint frame's angular velocity and
-    acceleration and origin acceleration (with -g), and the wrench joint i transmits to links i..n
-    (about O_i), each in its own frame."""
     level = steps(ch)
     ch = level.link_parameters(ch)
     n = ch.n
@@ -50,7 +42,7 @@ def newton_euler(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True,
         fe, ne = wrench_n
     elif wrench is not None:
         fe, ne = tool_wrench(ch, B, trig, wrench)
-    F, N, motion = [], [], []
+    F, N = [], []
     vd0 = -Vec3(ch.gravity) if gravity else None
     for i, w, wd, vd, point_acceleration in forward_motion(ch, B, trig, level, qd, qdd, vd0):
         jt = ch.joints[i]
@@ -61,20 +53,20 @@ def newton_euler(ch: Chain, B, trig: JointTrig, qd=None, qdd=None, gravity=True,
         Ni = J @ wd + w.cross((J @ w).var(B)) + ms.cross(vd)
         F.append(Fi.var(B))
         N.append(Ni.var(B))
-        motion.append((w, wd, vd))
     # backward recursion (Craig (6.51)-(6.53)): f_i = F_i + R f_{i+1},  n_i = N_i + R n_{i+1} + P_{i+1} x R f_{i+1}
     f, nn = F[-1], N[-1]
     if fe is not None:
         f = f + fe
         nn = nn + ne + Vec3(ch.tool_p).cross(fe)
-    wrenches = [None] * n
+    tau = [None] * n
     for i in range(n - 1, -1, -1):
+        jt = ch.joints[i]
         f, nn = f.var(B), nn.var(B)
-        wrenches[i] = (f, nn)
+        tau[i] = nn[2] if jt.revolute else f[2]
         if i == 0:
             break
         f, nn = level.wrench_to_parent(B, trig.pose(ch, i), f, nn, F[i - 1], N[i - 1], offset_first=True)
-    return motion, wrenches
+    return tau
 
 
 def inverse_dynamics(ch: Chain, B, q, qd, qdd, wrench):
