@@ -20,6 +20,13 @@ OPT = ["-O3", "-march=native"]            # the same for rdm, naive CasADi and P
 # C in ISO mode (-std=c99) is never contracted to fused multiply-adds by GCC, C++ is (its default):
 # the C sources get contraction too, so every side may fuse a b + c (rdm's kernels also fuse explicitly)
 C_CONTRACT = ["-ffp-contract=fast"]
+# Layouts: bytes of read-only data linked ahead of the timed code, which moves its constants and
+# nothing else (same machine code, same inputs). On the machine of the report, where the constants
+# landed moved an rdm kernel's time by up to 45 % and a program's time stayed with its layout from run
+# to run, so one build is one draw (Mytkowicz et al., "Producing wrong data without doing anything
+# obviously wrong!", ASPLOS 2009): where this matters, both sides are timed in every layout and the
+# median taken (`layout_exe`).
+LAYOUTS = (0, 8, 16, 24, 32, 40, 48, 56)
 _T0 = time.perf_counter()
 
 
@@ -52,9 +59,31 @@ def digest(*parts) -> str:
     return h.hexdigest()[:16]
 
 
-def compile_c(sources, exe: Path, extra=(), timeout=None) -> dict:
+def layout_exe(exe: Path, pad: int) -> Path:
+    """The program `exe` linked in layout `pad` (LAYOUTS); layout 0 is `exe` itself."""
+    exe = Path(exe)
+    return exe if not pad else exe.with_name(f"{exe.name}-pad{pad}")
+
+
+def link(objs, exe: Path, pad: int = 0, cxx: bool = False) -> Path:
+    """Link objects into layout `pad` of `exe`: a `pad`-byte constant array linked first."""
+    out = layout_exe(exe, pad)
+    first = []
+    if pad:
+        src = out.parent / f"layout_pad{pad}.c"
+        src.write_text(f'const char rdm_bench_layout[{pad}] = "x";  /* bench/common.py LAYOUTS */\n')
+        first = [src.with_suffix(".o")]
+        run([CC, "-c", src, "-o", first[0]])
+    tmp = out.with_name(out.name + ".tmp")
+    run([CXX if cxx else CC, *OPT, *first, *objs, "-o", tmp, "-lm"])
+    tmp.replace(out)
+    return out
+
+
+def compile_c(sources, exe: Path, extra=(), timeout=None, layouts=(0,)) -> dict:
     """Compile C sources to `exe` with OPT, each source its own object (no cross-TU inlining, so a
-    generated kernel is called as a library user calls it). Returns {source name: seconds}."""
+    generated kernel is called as a library user calls it), linked in each of `layouts`
+    (`layout_exe`). Returns {source name: seconds}."""
     exe = Path(exe)
     exe.parent.mkdir(parents=True, exist_ok=True)
     times, objs = {}, []
@@ -65,7 +94,8 @@ def compile_c(sources, exe: Path, extra=(), timeout=None) -> dict:
             timeout=timeout)
         times[Path(s).name] = time.perf_counter() - t
         objs.append(o)
-    run([CC, *OPT, *objs, "-o", exe, "-lm"])
+    for pad in layouts:
+        link(objs, exe, pad)
     for o in objs:
         o.unlink()
     return times

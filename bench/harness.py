@@ -88,14 +88,15 @@ def source(entries) -> str:
     return "\n".join(lines) + "\n"
 
 
-def build(entries, sources, exe: Path, include_dirs=()) -> dict:
-    """Write the harness main next to `exe`, compile it with `sources`; returns per-source seconds."""
+def build(entries, sources, exe: Path, include_dirs=(), layouts=(0,)) -> dict:
+    """Write the harness main next to `exe`, compile it with `sources`, link it in each of `layouts`
+    (common.layout_exe); returns per-source seconds."""
     exe = Path(exe)
     exe.parent.mkdir(parents=True, exist_ok=True)
     main = exe.parent / f"{exe.name}_main.c"
     main.write_text(source(entries))
     inc = [f"-I{d}" for d in (BENCH, *include_dirs)]
-    return compile_c([*sources, main], exe, extra=inc)
+    return compile_c([*sources, main], exe, extra=inc, layouts=layouts)
 
 
 def parse(text: str) -> dict:

@@ -1,13 +1,14 @@
-"""Pinocchio's C++ algorithms, header-only from the `pin` wheel (+ cmeel-eigen, cmeel-boost): build
-bench/pinocchio_bench.cpp once with the harness' flags and cache the binary under bench/build/ by a
-hash of its source, timing.h, the flags, the compiler and the Pinocchio version."""
+"""Pinocchio's C++ algorithms, header-only from the `pin` wheel (+ cmeel-eigen, cmeel-boost): compile
+bench/pinocchio_bench.cpp once with the harness' flags and cache the object under bench/build/ by a
+hash of its source, timing.h, the flags, the compiler and the Pinocchio version; the program is linked
+from it in each layout asked for (common.LAYOUTS)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
-from .common import BENCH, BUILD, CXX, OPT, CachedBuild, compiler_version, digest, run, site_include
+from .common import BENCH, BUILD, CXX, OPT, CachedBuild, compiler_version, digest, layout_exe, link, run, site_include
 
 SRC = BENCH / "pinocchio_bench.cpp"
 # Pinocchio's CMake interface definitions for header-only use (lib/cmake/pinocchio/pinocchioTargets.cmake)
@@ -63,22 +64,34 @@ def pin_version() -> str:
         return "unknown"
 
 
-def command(exe: Path) -> list:
+def command(obj: Path) -> list:
     inc = site_include()
-    return [CXX, *OPT, *EXTRA, *DEFINES, f"-I{inc}", f"-I{inc / 'eigen3'}", f"-I{BENCH}", str(SRC), "-o", str(exe)]
+    return [CXX, *OPT, *EXTRA, *DEFINES, f"-I{inc}", f"-I{inc / 'eigen3'}", f"-I{BENCH}", "-c", str(SRC),
+            "-o", str(obj)]
 
 
-def binary_path() -> Path:
+def object_path() -> Path:
     key = digest(SRC.read_bytes(), (BENCH / "timing.h").read_bytes(), " ".join(OPT + EXTRA + DEFINES),
                  compiler_version(CXX), pin_version())
-    return BUILD / "pinocchio" / f"pinocchio_bench-{key}"
+    return BUILD / "pinocchio" / f"pinocchio_bench-{key}.o"
 
 
 class Build(CachedBuild):
-    """The cached Pinocchio program, or a background compile of it (start() then wait())."""
+    """The cached Pinocchio object, or a background compile of it (start() then wait()); wait() returns
+    the program in layout 0, `layouts` the program in each layout."""
 
     def __init__(self):
-        super().__init__(binary_path(), command, "Pinocchio comparison")
+        super().__init__(object_path(), command, "Pinocchio comparison")
+
+    def wait(self, timeout=1800) -> Path:
+        return self.layouts((0,), timeout)[0]
+
+    def layouts(self, pads, timeout=1800) -> dict:
+        """{pad: the program linked in that layout}, linked once and cached beside the object."""
+        obj = super().wait(timeout)
+        exe = obj.with_suffix("")
+        return {pad: layout_exe(exe, pad) if layout_exe(exe, pad).is_file() else link([obj], exe, pad, cxx=True)
+                for pad in pads}
 
 
 def check(exe: Path, model, model_file: Path, robot, seed: int = 5) -> dict:

@@ -586,6 +586,13 @@ def sweep_section(R):
     return section(R)
 
 
+def _spread(mine: dict, theirs: dict, what: str) -> str:
+    """min-max of Pinocchio / rdm over the rounds (lists) or the layouts ({pad: ns}) both timed."""
+    a, b = mine.get(what) or [], theirs.get(what) or []
+    per = ([b[k] / a[k] for k in a if k in b] if isinstance(a, dict) else [y / x for x, y in zip(a, b)])
+    return f"{min(per):.2f}–{max(per):.2f}" if per else "—"
+
+
 def derivatives_section(R):
     from .derivatives import FUNCTIONS, PIN, TARGET, TARGETED, __doc__ as what
     G = R.get("derivatives")
@@ -593,22 +600,23 @@ def derivatives_section(R):
         return []
     out = ["## Derivatives of the dynamics against Pinocchio (issue 11)", "",
            " ".join(what.split("\n\n")[1].split()) + " Each robot's derivatives-only build is generated fresh "
-           "(casadi, default level); ns as in the speed table (same loop, same pools, best of the rounds).", "",
-           "Per round: Pinocchio / rdm of each round's medians (rdm's harness, then Pinocchio's program, "
-           "back to back), the spread the machine gives.", "",
+           "(casadi, default level); ns as in the speed table (same loop, same pools).", "",
+           " ".join(what.split("\n\n")[2].split()), "",
+           "Per round: Pinocchio / rdm of each round's medians over the layouts; per layout: of each layout's "
+           "best round. Both show the spread the machine gives.", "",
            "| robot | n | function | ops casadi | ops sympy | derive s | rdm ns | Pinocchio | Pinocchio ns "
-           "| Pinocchio / rdm | per round | target | met? |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "| Pinocchio / rdm | per round | per layout | target | met? |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     robots = [k for k in G if k != "measured_at"]
     for name in robots:
         g = G[name]
         for f in FUNCTIONS:
             mine, theirs = g["timing"][f"rdm:{f}"], g["timing"][f"pinocchio:{PIN[f]}"]
             r, pn = mine["ns"], theirs["ns"]
-            per = [b / a for a, b in zip(mine.get("rounds", []), theirs.get("rounds", []))]
-            spread = f"{min(per):.2f}–{max(per):.2f}" if per else "—"
             target = name == "rediestro" and f in TARGETED
             out.append(f"| {name} | {g['dof']} | `{f}` | {_ops(g['ops'][f])} | {_ops(g['ops_sympy'][f])} | "
-                       f"{g['derive_seconds'][f]:.2f} | {_ns(r)} | `{PIN[f]}` | {_ns(pn)} | **{pn / r:.2f}×** | {spread} | "
+                       f"{g['derive_seconds'][f]:.2f} | {_ns(r)} | `{PIN[f]}` | {_ns(pn)} | **{pn / r:.2f}×** | "
+                       f"{_spread(mine, theirs, 'rounds')} | {_spread(mine, theirs, 'layouts')} | "
                        + (f"≥ {TARGET:g}× | {_yes(pn / r >= TARGET)} |" if target else "— | — |"))
     worst = max(G[k]["check_pinocchio"] for k in robots)
     compile_s = ", ".join(f"{k} {G[k]['compile_seconds']:.2f} s" for k in robots)

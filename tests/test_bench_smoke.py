@@ -80,9 +80,11 @@ def test_pinocchio_model_equals_rdm(planar):
 
 def test_pinocchio_cpp_program_if_cached(planar):
     robot, tmp = planar
-    exe = pinocchio_cpp.binary_path()
-    if not exe.is_file():
-        pytest.skip("Pinocchio comparison binary not built yet (make bench builds it once)")
+    if not pinocchio_cpp.object_path().is_file():
+        pytest.skip("Pinocchio comparison program not built yet (make bench builds it once)")
+    programs = pinocchio_cpp.Build().layouts((0, 8))
+    assert programs[0] != programs[8] and all(p.is_file() for p in programs.values())
+    exe = programs[8]
     mfile = pinmodel.write(robot.model, tmp / "planar3.txt")
     errs = pinocchio_cpp.check(exe, robot.model, mfile, robot)
     assert max(errs.values()) < 1e-9, errs

@@ -172,9 +172,21 @@ def test_bench_report_section_rates_rediestro_against_the_target():
                     "pinocchio:computeRNEADerivatives": {"ns": 400.0}, "pinocchio:computeABADerivatives": {"ns": 500.0},
                     "pinocchio:frameAccelerationDerivatives": {"ns": 150.0}}}
     rows = [r for r in report.derivatives_section({"derivatives": {"rediestro": g, "planar3": g}}) if r.startswith("| ")]
-    assert rows[1].endswith("| **4.00×** | — | ≥ 3× | yes |") and rows[2].endswith("| **2.50×** | — | ≥ 3× | **no** |")
-    assert rows[3].endswith("| **1.50×** | — | — | — |") and rows[4].endswith("| **4.00×** | — | — | — |")
-    g["timing"] = {**g["timing"], "rdm:inverse_dynamics_derivatives": {"ns": 100.0, "rounds": [100.0, 120.0]},
-                   "pinocchio:computeRNEADerivatives": {"ns": 400.0, "rounds": [400.0, 300.0]}}
+    assert rows[1].endswith("| **4.00×** | — | — | ≥ 3× | yes |") and rows[2].endswith("| **2.50×** | — | — | ≥ 3× | **no** |")
+    assert rows[3].endswith("| **1.50×** | — | — | — | — |") and rows[4].endswith("| **4.00×** | — | — | — | — |")
+    g["timing"] = {**g["timing"], "rdm:inverse_dynamics_derivatives": {"ns": 100.0, "rounds": [100.0, 120.0],
+                                                                        "layouts": {"0": 100.0, "8": 150.0}},
+                   "pinocchio:computeRNEADerivatives": {"ns": 400.0, "rounds": [400.0, 300.0],
+                                                        "layouts": {"0": 420.0, "8": 300.0}}}
     rows = [r for r in report.derivatives_section({"derivatives": {"rediestro": g}}) if r.startswith("| ")]
-    assert rows[1].endswith("| **4.00×** | 2.50–4.00 | ≥ 3× | yes |")
+    assert rows[1].endswith("| **4.00×** | 2.50–4.00 | 2.00–4.20 | ≥ 3× | yes |")
+
+
+def test_timings_over_layouts_take_the_median_of_each_layouts_best_round():
+    from bench.derivatives import over_layouts
+    key = ("rdm", "inverse_dynamics_derivatives")
+    per = {0: {key: {"ns": 100.0, "min": 90.0, "rounds": [100.0, 130.0]}},
+           8: {key: {"ns": 150.0, "min": 140.0, "rounds": [160.0, 150.0]}},
+           16: {key: {"ns": 120.0, "min": 95.0, "rounds": [120.0, 125.0]}}}
+    t = over_layouts(per)["rdm:inverse_dynamics_derivatives"]
+    assert t == {"ns": 120.0, "min": 90.0, "layouts": {0: 100.0, 8: 150.0, 16: 120.0}, "rounds": [120.0, 130.0]}

@@ -27,11 +27,12 @@ wrench enters with its closed-form tangents (dtau_dq). The pair form of Carpenti
 cd9c749, reverted): in the Coriolis matrix's frame-1 vectors, d tau_i / d q_k = A_i . S-dot_k -
 I^C_i S_i . psi_k for k <= i and S_i . D_k for k > i, per-joint spatial vectors from Newton-Euler and
 the composites. It took fewer operations on REDIESTRO (6057 and 9087) but no less time (1100-1200 ns
-both, alternating in one harness: the kernels are bound by their spills, about 4000 memory operands in
-7000 instructions, not by their arithmetic), and more of both on Stanford (2364 operations, 363-416 ns
-against 208-282 ns) and planar3 (285 against 234). Its pairs as loops (a triangular ir.Product) were
-slower still: the compiler scalarised loops over local blocks, and kept as loops in a separate function
-they read back as vectors what the straight-line code had just stored element by element (2128 ns).
+both, alternating in one harness: 12 % fewer operations made 3.5 % fewer instructions, 7068 against
+7326, of which about 4000 in both have a memory operand, mostly stack spills), and more of both on
+Stanford (2364 operations, 363-416 ns against 208-282 ns) and planar3 (285 against 234). Its
+pairs as loops (a triangular ir.Product) were slower still: gcc scalarised loops over local blocks, and
+kept as loops in a function of their own they took 2128 ns (the blocks are stored element by element
+just before the loops read them as vectors, which store forwarding cannot serve: the likely cause).
 """
 from __future__ import annotations
 
