@@ -33,6 +33,10 @@ Stanford (2364 operations, 363-416 ns against 208-282 ns) and planar3 (285 again
 pairs as loops (a triangular ir.Product) were slower still: gcc scalarised loops over local blocks, and
 kept as loops in a function of their own they took 2128 ns (the blocks are stored element by element
 just before the loops read them as vectors, which store forwarding cannot serve: the likely cause).
+Nor did splitting a kernel help: d tau / d q and C as two kernels took 705 and 349 ns called apart,
+but 1221 ns (7039 operations) against 1196 as two non-inlined parts of one call, which suggests that
+the machine code run per call (58 KB for the inverse kernel, beyond the 32 KiB instruction cache)
+rather than the operations or the registers sets the time.
 """
 from __future__ import annotations
 
