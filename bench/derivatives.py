@@ -21,9 +21,8 @@ Pinocchio's program; a kernel's figure is the median over the layouts of its bes
 from __future__ import annotations
 
 import json
-import time
-
 import statistics
+import time
 
 from . import harness, pinmodel, pinocchio_cpp
 from .common import BUILD, LAYOUTS, ROOT, layout_exe, log
