@@ -71,9 +71,10 @@ def link(objs, exe: Path, pad: int = 0, cxx: bool = False) -> Path:
     first = []
     if pad:
         src = out.parent / f"layout_pad{pad}.c"
-        src.write_text(f'const char rdm_bench_layout[{pad}] = "x";  /* bench/common.py LAYOUTS */\n')
         first = [src.with_suffix(".o")]
-        run([CC, "-c", src, "-o", first[0]])
+        if not first[0].is_file():
+            src.write_text(f'const char rdm_bench_layout[{pad}] = "x";  /* bench/common.py LAYOUTS */\n')
+            run([CC, "-c", src, "-o", first[0]])
     tmp = out.with_name(out.name + ".tmp")
     run([CXX if cxx else CC, *OPT, *first, *objs, "-o", tmp, "-lm"])
     tmp.replace(out)

@@ -90,8 +90,11 @@ class Build(CachedBuild):
         """{pad: the program linked in that layout}, linked once and cached beside the object."""
         obj = super().wait(timeout)
         exe = obj.with_suffix("")
-        return {pad: layout_exe(exe, pad) if layout_exe(exe, pad).is_file() else link([obj], exe, pad, cxx=True)
-                for pad in pads}
+        programs = {pad: layout_exe(exe, pad) for pad in pads}
+        for pad, program in programs.items():
+            if not program.is_file():
+                link([obj], exe, pad, cxx=True)
+        return programs
 
 
 def check(exe: Path, model, model_file: Path, robot, seed: int = 5) -> dict:

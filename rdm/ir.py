@@ -48,8 +48,8 @@ class Function:
 
 @dataclass(frozen=True)
 class Product:
-    """out = scale (a b): a matrix product of row-major blocks, a (an output or a scratch block) rows x
-    inner, b (a scratch block, its rows padded by the printer, rdm.emit.product) inner x cols, computed
+    """out = scale (a b): a matrix product of row-major blocks, a (an output: its rows are read as they
+    are) rows x inner, b (a scratch block, its rows padded by the printer, rdm.emit.product) inner x cols, computed
     after the straight-line code by loops the C compiler vectorises. For dense blocks (an inverse times
     a Jacobian) this is the same arithmetic in a fraction of the instructions: straight-line, every
     element reloads its operands and each sum is a chain of dependent operations."""

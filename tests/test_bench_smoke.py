@@ -82,15 +82,35 @@ def test_pinocchio_cpp_program_if_cached(planar):
     robot, tmp = planar
     if not pinocchio_cpp.object_path().is_file():
         pytest.skip("Pinocchio comparison program not built yet (make bench builds it once)")
-    programs = pinocchio_cpp.Build().layouts((0, 8))
-    assert programs[0] != programs[8] and all(p.is_file() for p in programs.values())
-    exe = programs[8]
+    exe = pinocchio_cpp.Build().layouts((0, 8))[8]
     mfile = pinmodel.write(robot.model, tmp / "planar3.txt")
     errs = pinocchio_cpp.check(exe, robot.model, mfile, robot)
     assert max(errs.values()) < 1e-9, errs
     pools = harness.write_pools(robot.model, tmp / "pools_pin")
     res = pinocchio_cpp.time_all(exe, mfile, pools, repeats=1, target_us=20, only="rnea,crba")
     assert set(res) == {("pinocchio", "rnea"), ("pinocchio", "crba")}
+
+
+def test_layouts_move_the_constants_and_not_the_code(tmp_path):
+    """common.LAYOUTS: a program linked in layouts 0, 8, 24 keeps its code where it was and finds its
+    constants moved, and computes the same."""
+    from bench.common import compile_c, layout_exe
+    src = tmp_path / "prog.c"
+    src.write_text("#include <stdio.h>\nconst double rdm_table[3] = {1.5, 2.5, 3.5};\n"
+                   "double rdm_pick(int i) { return rdm_table[i]; }\n"
+                   "int main(int argc, char **argv) { (void)argv; printf(\"%g\\n\", rdm_pick(argc)); return 0; }\n")
+    compile_c([src], tmp_path / "prog", layouts=(0, 8, 24))
+    where = {}
+    for pad in (0, 8, 24):
+        exe = layout_exe(tmp_path / "prog", pad)
+        assert subprocess.run([str(exe)], capture_output=True, text=True).stdout == "2.5\n"
+        where[pad] = {}
+        for line in subprocess.run(["nm", str(exe)], capture_output=True, text=True).stdout.splitlines():
+            address, name = line.split()[0], line.split()[-1]
+            if name in ("rdm_table", "rdm_pick"):
+                where[pad][name] = int(address, 16)
+    assert where[0]["rdm_pick"] == where[8]["rdm_pick"] == where[24]["rdm_pick"]
+    assert where[0]["rdm_table"] < where[8]["rdm_table"] < where[24]["rdm_table"]
 
 
 def test_scale_pieces(tmp_path):

@@ -26,7 +26,7 @@ wrench enters with its closed-form tangents (dtau_dq). The pair form of Carpenti
 ("Analytical derivatives of rigid body dynamics algorithms", RSS 2018) was written and measured (commit
 cd9c749, reverted): in the Coriolis matrix's frame-1 vectors, d tau_i / d q_k = A_i . S-dot_k -
 I^C_i S_i . psi_k for k <= i and S_i . D_k for k > i, per-joint spatial vectors from Newton-Euler and
-the composites. It took fewer operations on REDIESTRO (6057 and 9087) but no less time (1100-1200 ns
+the composites. It took fewer operations on REDIESTRO (6057 and 9087) but no less time (1070-1210 ns
 both, alternating in one harness: 12 % fewer operations made 3.5 % fewer instructions, 7068 against
 7326, of which about 4000 in both have a memory operand, mostly stack spills), and more of both on
 Stanford (2364 operations, 363-416 ns against 208-282 ns) and planar3 (285 against 234). Its

@@ -325,6 +325,9 @@ def derive(spec: Spec, ch: Chain, B):
                  [(p.name, v, p.doc) for p, v in zip(stored, outs)], spec.doc)
     if spec.products:
         shape = {p.name: p.shape for p in ports + scratch}
+        blocks = {p.name for p in scratch}
+        if any(a in blocks or b not in blocks for _, _, a, b in spec.products):
+            raise ValueError(f"{spec.name}: a product's left block must be an output, its right one a scratch block")
         products = tuple(ir.Product(out, a, b, shape[a][0], shape[a][1], shape[b][1], scale)
                          for out, scale, a, b in spec.products)
         if not isinstance(fn, ir.Function):          # the numeric back-end's values
